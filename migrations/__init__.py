@@ -1,0 +1,1 @@
+"""Alembic owns the schema; this package holds its environment and revisions."""

@@ -1,0 +1,81 @@
+"""Dependencies every route shares, as Annotated aliases."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Annotated, Any
+
+from fastapi import Depends, Header, Query, Request
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from sqlalchemy.orm import Session
+
+from service.auth import Principal
+from service.db.session import Database
+from service.metrics import Metrics
+from service.operations.keys import Authenticator
+from service.schemas.common import ErrorBody
+from service.settings import Settings
+
+
+@dataclass
+class Runtime:
+    """What the app holds for its lifetime, built in create_app."""
+
+    settings: Settings
+    database: Database
+    authenticator: Authenticator
+    metrics: Metrics
+    head_revision: str | None
+
+
+def runtime(request: Request) -> Runtime:
+    found: Runtime = request.app.state.runtime
+    return found
+
+
+RuntimeDep = Annotated[Runtime, Depends(runtime)]
+
+_READS = frozenset({"GET", "HEAD", "OPTIONS"})
+
+
+def session(request: Request, state: RuntimeDep) -> Iterator[Session]:
+    # Commits when the route returns, before the response is sent: an acknowledged write is
+    # a committed one.
+    with state.database.unit_of_work(write=request.method not in _READS) as unit:
+        yield unit
+
+
+SessionDep = Annotated[Session, Depends(session, scope="function")]
+
+_bearer = HTTPBearer(auto_error=False, description="An API key: `Authorization: Bearer <key>`")
+
+
+def principal(
+    state: RuntimeDep,
+    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
+) -> Principal:
+    return state.authenticator(credentials.credentials if credentials else None)
+
+
+PrincipalDep = Annotated[Principal, Depends(principal)]
+
+IfMatch = Annotated[str | None, Header(description="An ETag from a GET; 412 when stale")]
+Cursor = Annotated[str | None, Query(description="next_cursor of the previous page")]
+Limit = Annotated[int, Query(ge=1, le=500)]
+
+_MESSAGES = {
+    401: "No key, or an unknown or revoked one",
+    403: "The key's role or spaces do not allow this",
+    404: "No such space or record",
+    409: "Conflicts with what is stored",
+    412: "If-Match names an old version",
+    413: "Body larger than the configured limit",
+    422: "The request is invalid; detail says where",
+    503: "The database is unavailable",
+}
+
+
+def errors(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """The error responses a route declares, so openapi.yaml tells clients the truth."""
+    return {c: {"model": ErrorBody, "description": _MESSAGES[c]} for c in (401, 422, *codes)}

@@ -1,0 +1,73 @@
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Body, Path, Query, Response, status
+
+from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, SessionDep, errors
+from service.operations import episodes, experiences
+from service.repositories.experiences import ExperienceFilter
+from service.schemas.common import Page
+from service.schemas.episode import EpisodeEnd, EpisodeEndResult
+from service.schemas.experience import (
+    ExperienceBatch,
+    ExperiencePost,
+    ExperienceRead,
+    RecordBatchResult,
+    RecordResult,
+)
+
+router = APIRouter(prefix="/v1/spaces/{space}", tags=["experiences"])
+
+REPLAYED = "Idempotent-Replayed"
+
+
+@router.post(
+    "/experiences", status_code=status.HTTP_201_CREATED, operation_id="recordExperiences",
+    responses={**errors(403, 404, 409, 413),
+               200: {"description": "Every experience was a retry: the first answers again",
+                     "model": RecordResult | RecordBatchResult}},
+)
+def record_experiences(
+    space: str, body: Annotated[ExperiencePost, Body()], db: SessionDep, who: PrincipalDep,
+    state: RuntimeDep, response: Response,
+) -> RecordResult | RecordBatchResult:
+    """Store one experience, or a batch as `{"experiences": [...]}`; answers rho and surprise."""
+    batch = isinstance(body, ExperienceBatch)
+    items = body.experiences if isinstance(body, ExperienceBatch) else [body]
+    recorded = experiences.record(db, who, space, items, state.settings.max_batch)
+    if recorded.created == 0:
+        response.status_code = status.HTTP_200_OK
+        response.headers[REPLAYED] = "true"
+    surprises = sum(1 for r in recorded.results if r.surprise)
+    state.metrics.experiences.inc(recorded.created, space=space)
+    state.metrics.surprises.inc(surprises if recorded.created else 0, space=space)
+    return RecordBatchResult(items=recorded.results) if batch else recorded.results[0]
+
+
+@router.get("/experiences", operation_id="listExperiences", responses=errors(403, 404))
+def list_experiences(
+    space: str, db: SessionDep, who: PrincipalDep,
+    episode: Annotated[str | None, Query(max_length=100)] = None,
+    action_type: Annotated[str | None, Query(max_length=100)] = None,
+    success: bool | None = None, folded: bool | None = None,
+    cursor: Cursor = None, limit: Limit = 100,
+) -> Page[ExperienceRead]:
+    where = ExperienceFilter(episode=episode, action_type=action_type, success=success,
+                             folded=folded)
+    return experiences.page(db, who, space, where, cursor, limit)
+
+
+@router.post(
+    "/episodes/{episode}/end", operation_id="endEpisode", responses=errors(403, 404, 409),
+)
+def end_episode(
+    space: str, episode: Annotated[str, Path(max_length=100, pattern=r"^[A-Za-z0-9._:-]+$")],
+    body: EpisodeEnd, db: SessionDep, who: PrincipalDep, response: Response,
+) -> EpisodeEndResult:
+    """Tick the space's episode clock: decay, collection, and whether consolidation is due.
+    Ending an episode again answers what the first end did."""
+    result, first = episodes.end(db, who, space, episode, body)
+    if not first:
+        response.headers[REPLAYED] = "true"
+    return result

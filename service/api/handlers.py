@@ -1,0 +1,42 @@
+"""One place that turns exceptions into JSON errors with the right status."""
+
+from __future__ import annotations
+
+import logging
+
+from fastapi import FastAPI, Request
+from fastapi.responses import JSONResponse
+from sqlalchemy.exc import IntegrityError, OperationalError
+
+from service.errors import DomainError, Unauthenticated
+
+log = logging.getLogger("physmem.errors")
+
+
+def _domain(request: Request, error: Exception) -> JSONResponse:
+    assert isinstance(error, DomainError)
+    headers = {"WWW-Authenticate": "Bearer"} if isinstance(error, Unauthenticated) else None
+    return JSONResponse({"detail": error.detail}, status_code=error.status, headers=headers)
+
+
+def _integrity(request: Request, error: Exception) -> JSONResponse:
+    log.info("integrity conflict on %s %s: %s", request.method, request.url.path, error)
+    return JSONResponse({"detail": "conflicts with a stored record; read it and retry"}, 409)
+
+
+def _operational(request: Request, error: Exception) -> JSONResponse:
+    log.warning("database unavailable on %s %s: %s", request.method, request.url.path, error)
+    return JSONResponse({"detail": "the database is unavailable; retry shortly"}, 503,
+                        headers={"Retry-After": "1"})
+
+
+def _unexpected(request: Request, error: Exception) -> JSONResponse:
+    log.exception("unhandled error on %s %s", request.method, request.url.path)
+    return JSONResponse({"detail": "internal error"}, status_code=500)
+
+
+def install(app: FastAPI) -> None:
+    app.add_exception_handler(DomainError, _domain)
+    app.add_exception_handler(IntegrityError, _integrity)
+    app.add_exception_handler(OperationalError, _operational)
+    app.add_exception_handler(Exception, _unexpected)

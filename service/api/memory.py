@@ -1,0 +1,43 @@
+"""Reading memory as a planner does, and running the loop by hand."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query
+
+from service.api.deps import PrincipalDep, RuntimeDep, SessionDep, errors
+from service.operations import consolidation, context, stats
+from service.schemas.context import ContextRead
+from service.schemas.report import ConsolidationReportRead
+from service.schemas.stats import StatsRead
+
+router = APIRouter(prefix="/v1/spaces/{space}", tags=["memory"])
+
+
+@router.get("/context", operation_id="getContext", responses=errors(403, 404))
+def get_context(
+    space: str, db: SessionDep, who: PrincipalDep,
+    k: Annotated[int | None, Query(ge=0, le=50, description="Principles to serve")] = None,
+    action_type: Annotated[str | None, Query(max_length=100)] = None,
+    q: Annotated[str | None, Query(max_length=2000, description="Text to rank by")] = None,
+    state: Annotated[str | None, Query(max_length=20000,
+                                       description="The symbolic state as JSON")] = None,
+) -> ContextRead:
+    """The rules that apply to this action and state, ranked, and the prompt block."""
+    return context.build(db, who, space, k, action_type, q, state)
+
+
+@router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404))
+def consolidate_space(space: str, db: SessionDep, who: PrincipalDep,
+                      state: RuntimeDep) -> ConsolidationReportRead:
+    """Run one consolidation cycle now and answer its report."""
+    report = consolidation.consolidate(db, who, space)
+    state.metrics.consolidations.inc(space=space, trigger="manual")
+    return report
+
+
+@router.get("/stats", operation_id="getStats", responses=errors(403, 404))
+def get_stats(space: str, db: SessionDep, who: PrincipalDep) -> StatsRead:
+    """Counts per tier, resonance per episode, and the latest consolidation reports."""
+    return stats.stats(db, who, space)

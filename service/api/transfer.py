@@ -1,0 +1,23 @@
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from service.api.deps import PrincipalDep, RuntimeDep, SessionDep, errors
+from service.operations import transfer
+from service.schemas.rule import ImportResult, Transfer
+
+router = APIRouter(prefix="/v1/spaces/{space}", tags=["transfer"])
+
+
+@router.get("/export", operation_id="exportRules", responses=errors(403, 404))
+def export_rules(space: str, db: SessionDep, who: PrincipalDep) -> Transfer:
+    """Every principle and every testing or refuted hypothesis, as import takes them."""
+    return transfer.export(db, who, space)
+
+
+@router.post("/import", operation_id="importRules", responses=errors(403, 404, 413))
+def import_rules(space: str, body: Transfer, db: SessionDep, who: PrincipalDep,
+                 state: RuntimeDep) -> ImportResult:
+    """Add rules in bulk; rules the space already has (same type, actions, predicate) are
+    skipped, so importing the same file twice adds nothing."""
+    return transfer.import_rules(db, who, space, body, state.settings.max_import)

@@ -1,0 +1,66 @@
+"""The FastAPI application: runtime, routers, middleware and error handlers."""
+
+from __future__ import annotations
+
+import logging
+import sys
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+
+from service import __version__
+from service.api import experiences, handlers, health, keys, memory, rules, spaces, transfer
+from service.api.deps import Runtime
+from service.api.middleware import BodyLimit, RequestMetrics
+from service.db.engine import build_engine
+from service.db.migrate import head_revision
+from service.db.session import Database
+from service.metrics import Metrics
+from service.operations import keys as key_operations
+from service.operations.keys import Authenticator
+from service.settings import Settings
+
+log = logging.getLogger("physmem")
+
+DESCRIPTION = """\
+PhysMem turns what robots report into verified physical principles and serves them to a
+frozen planner before each decision. Every path but `/healthz` and `/readyz` takes
+`Authorization: Bearer <key>`.
+"""
+
+
+def bootstrap_admin(runtime: Runtime) -> None:
+    secret = runtime.settings.admin_key.get_secret_value() if runtime.settings.admin_key else None
+    with runtime.database.unit_of_work() as session:
+        created = key_operations.bootstrap(session, secret)
+    if created:
+        # Printed once, at the first start of an empty database; it is stored hashed.
+        print(f"physmem: created the first admin key (shown once): {created}",
+              file=sys.stderr, flush=True)
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or Settings()
+    database = Database(build_engine(settings))
+    metrics = Metrics()
+    runtime = Runtime(settings=settings, database=database,
+                      authenticator=Authenticator(database), metrics=metrics,
+                      head_revision=head_revision())
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        bootstrap_admin(runtime)
+        yield
+        database.dispose()
+
+    app = FastAPI(title="PhysMem", version=__version__, description=DESCRIPTION,
+                  lifespan=lifespan)
+    app.state.runtime = runtime
+    for router in (health.router, spaces.router, experiences.router, rules.hypotheses,
+                   rules.principles, memory.router, transfer.router, keys.router):
+        app.include_router(router)
+    handlers.install(app)
+    app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    app.add_middleware(RequestMetrics, metrics=metrics)
+    return app

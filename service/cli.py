@@ -1,0 +1,161 @@
+"""`physmem serve | migrate | openapi | consolidate | keys | export | import`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import yaml
+
+from service.auth import Principal
+from service.db.engine import build_engine
+from service.db.migrate import upgrade
+from service.db.session import Database
+from service.schemas.key import KeyCreate
+from service.schemas.rule import Transfer
+from service.settings import Settings
+
+# The console acts with every right, as whoever holds the database does.
+CONSOLE = Principal(key_id="console", role="admin", spaces=None)
+
+
+def _database(settings: Settings) -> Database:
+    engine = build_engine(settings)
+    upgrade(engine)
+    return Database(engine)
+
+
+def serve(args: argparse.Namespace, settings: Settings) -> int:
+    import uvicorn
+
+    from service.app import create_app
+
+    engine = build_engine(settings)
+    upgrade(engine)
+    engine.dispose()
+    uvicorn.run(create_app(settings), host=args.host, port=args.port,
+                log_level=settings.log_level.lower(), access_log=False)
+    return 0
+
+
+def migrate(args: argparse.Namespace, settings: Settings) -> int:
+    engine = build_engine(settings)
+    upgrade(engine, args.revision)
+    engine.dispose()
+    print(f"migrated to {args.revision}", file=sys.stderr)
+    return 0
+
+
+def openapi(args: argparse.Namespace, settings: Settings) -> int:
+    from service.app import create_app
+
+    sys.stdout.write(render_openapi(create_app(settings).openapi()))
+    return 0
+
+
+def render_openapi(spec: dict[str, object]) -> str:
+    return yaml.safe_dump(spec, sort_keys=False, allow_unicode=True, width=100)
+
+
+def consolidate(args: argparse.Namespace, settings: Settings) -> int:
+    from service.operations.consolidation import consolidate as run
+
+    database = _database(settings)
+    with database.unit_of_work() as session:
+        report = run(session, CONSOLE, args.space)
+    print(report.model_dump_json(indent=2))
+    return 0
+
+
+def keys(args: argparse.Namespace, settings: Settings) -> int:
+    from service.operations import keys as operations
+
+    database = _database(settings)
+    with database.unit_of_work() as session:
+        if args.keys_command == "create":
+            created = operations.create(
+                session, None, KeyCreate(role=args.role, spaces=args.space or None, name=args.name)
+            )
+            print(created.model_dump_json(indent=2))
+        elif args.keys_command == "list":
+            page = operations.page(session, CONSOLE, None, 500)
+            for key in page.items:
+                scope = ",".join(key.spaces) if key.spaces is not None else "*"
+                print(f"{key.id}\t{key.role}\t{scope}\t{key.prefix}...\t{key.name}")
+        else:
+            operations.revoke(session, None, args.id)
+            print(f"revoked {args.id}", file=sys.stderr)
+    return 0
+
+
+def export(args: argparse.Namespace, settings: Settings) -> int:
+    from service.operations.transfer import export as run
+
+    database = _database(settings)
+    with database.unit_of_work(write=False) as session:
+        print(run(session, CONSOLE, args.space).model_dump_json(indent=2))
+    return 0
+
+
+def import_(args: argparse.Namespace, settings: Settings) -> int:
+    from service.operations.transfer import import_rules
+
+    body = Transfer.model_validate(json.loads(Path(args.file).read_text()))
+    database = _database(settings)
+    with database.unit_of_work() as session:
+        result = import_rules(session, CONSOLE, args.space, body, max_items=10**9)
+    print(result.model_dump_json(exclude={"ids"}))
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(prog="physmem", description=__doc__)
+    commands = top.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("serve", help="migrate to head and serve HTTP")
+    run.add_argument("--host", default="127.0.0.1")
+    run.add_argument("--port", type=int, default=8000)
+    run.set_defaults(handler=serve)
+    mig = commands.add_parser("migrate", help="upgrade the database schema")
+    mig.add_argument("revision", nargs="?", default="head")
+    mig.set_defaults(handler=migrate)
+    commands.add_parser("openapi", help="print the OpenAPI document as YAML").set_defaults(
+        handler=openapi)
+    con = commands.add_parser("consolidate", help="run one consolidation cycle")
+    con.add_argument("space")
+    con.set_defaults(handler=consolidate)
+    key = commands.add_parser("keys", help="create, list and revoke API keys")
+    key_commands = key.add_subparsers(dest="keys_command", required=True)
+    create = key_commands.add_parser("create")
+    create.add_argument("--role", required=True, choices=["robot", "planner", "operator", "admin"])
+    create.add_argument("--space", action="append", help="repeat for several; omit for all")
+    create.add_argument("--name", default="")
+    key_commands.add_parser("list")
+    revoke = key_commands.add_parser("revoke")
+    revoke.add_argument("id")
+    key.set_defaults(handler=keys)
+    exp = commands.add_parser("export", help="print a space's rules as JSON")
+    exp.add_argument("space")
+    exp.set_defaults(handler=export)
+    imp = commands.add_parser("import", help="add rules from an export file")
+    imp.add_argument("space")
+    imp.add_argument("file")
+    imp.set_defaults(handler=import_)
+    return top
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    settings = Settings()
+    try:
+        code: int = args.handler(args, settings)
+    except Exception as error:
+        from service.errors import DomainError
+
+        if isinstance(error, DomainError):
+            print(f"physmem: {error.detail}", file=sys.stderr)
+            return 1
+        raise
+    return code

@@ -1,0 +1,1 @@
+"""Embedders: ``hashing`` (scikit-learn, no model, the default) and ``minilm`` (optional)."""

@@ -1,0 +1,85 @@
+"""Plain views of rules, and the two questions the loop asks of them: does a rule speak to an
+experience (``matches``), and if so, did the outcome agree with it (``consistent``)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+from physmem_client.predicates import Matcher, canonical, compile_predicate
+
+
+@lru_cache(maxsize=65536)
+def _compiled(text: str) -> Matcher:
+    return compile_predicate(json.loads(text))
+
+
+def matcher_for(predicate: Mapping[str, Any] | None) -> Matcher:
+    """A compiled predicate, shared by every rule with the same ``when``."""
+    return _compiled(canonical(dict(predicate or {})))
+
+
+@dataclass(frozen=True, slots=True)
+class Arm:
+    when: Matcher
+    expect: str
+
+
+@dataclass(frozen=True, slots=True)
+class RuleView:
+    id: str
+    tier: str
+    type: str
+    actions: frozenset[str]
+    when: Matcher
+    expect: str | None
+    confidence: float
+    importance: float = 1.0
+    arms: tuple[Arm, ...] = ()
+    recent: tuple[bool, ...] = field(default=())
+
+    @property
+    def verifiable(self) -> bool:
+        return self.expect is not None or bool(self.arms)
+
+
+@dataclass(frozen=True, slots=True)
+class Observed:
+    """What the loop needs of an experience."""
+
+    action_type: str
+    state: Mapping[str, Any]
+    success: bool
+
+
+def _speaks_to(rule: RuleView, action_type: str) -> bool:
+    return not rule.actions or action_type in rule.actions
+
+
+def expectation(rule: RuleView, action_type: str, state: Mapping[str, Any]) -> str | None:
+    """What ``rule`` predicts for this action in this state, or None when it does not apply."""
+    if not _speaks_to(rule, action_type):
+        return None
+    if rule.arms:
+        for arm in rule.arms:
+            if arm.when(state) and rule.when(state):
+                return arm.expect
+        return None
+    if rule.expect is None or not rule.when(state):
+        return None
+    return rule.expect
+
+
+def matches(rule: RuleView, observed: Observed) -> bool:
+    return expectation(rule, observed.action_type, observed.state) is not None
+
+
+def consistent(rule: RuleView, observed: Observed) -> bool | None:
+    """True or False when the rule predicted this outcome's kind; None when it said nothing."""
+    expected = expectation(rule, observed.action_type, observed.state)
+    if expected is None:
+        return None
+    return observed.success == (expected == "success")

@@ -1,0 +1,102 @@
+"""A small Prometheus text-format registry: counters and histograms, thread-safe."""
+
+from __future__ import annotations
+
+import threading
+from collections import defaultdict
+from collections.abc import Iterable
+
+Labels = tuple[tuple[str, str], ...]
+
+LATENCY_BUCKETS = (0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0)
+
+
+def _escape(value: str) -> str:
+    return value.replace("\\", "\\\\").replace("\n", "\\n").replace('"', '\\"')
+
+
+def _labels(labels: Labels, extra: Iterable[tuple[str, str]] = ()) -> str:
+    pairs = [*labels, *extra]
+    if not pairs:
+        return ""
+    return "{" + ",".join(f'{k}="{_escape(v)}"' for k, v in pairs) + "}"
+
+
+class Counter:
+    def __init__(self, name: str, help_text: str) -> None:
+        self.name, self.help = name, help_text
+        self._values: dict[Labels, float] = defaultdict(float)
+        self._lock = threading.Lock()
+
+    def inc(self, amount: float = 1.0, **labels: str) -> None:
+        key = tuple(sorted(labels.items()))
+        with self._lock:
+            self._values[key] += amount
+
+    def value(self, **labels: str) -> float:
+        return self._values.get(tuple(sorted(labels.items())), 0.0)
+
+    def render(self) -> list[str]:
+        lines = [f"# HELP {self.name} {self.help}", f"# TYPE {self.name} counter"]
+        with self._lock:
+            items = sorted(self._values.items())
+        lines += [f"{self.name}{_labels(k)} {v:g}" for k, v in items]
+        return lines
+
+
+class Histogram:
+    def __init__(self, name: str, help_text: str, buckets: tuple[float, ...]) -> None:
+        self.name, self.help, self.buckets = name, help_text, buckets
+        self._counts: dict[Labels, list[int]] = {}
+        self._sums: dict[Labels, float] = defaultdict(float)
+        self._lock = threading.Lock()
+
+    def observe(self, value: float, **labels: str) -> None:
+        key = tuple(sorted(labels.items()))
+        with self._lock:
+            counts = self._counts.setdefault(key, [0] * (len(self.buckets) + 1))
+            for index, bound in enumerate(self.buckets):
+                if value <= bound:
+                    counts[index] += 1
+            counts[-1] += 1
+            self._sums[key] += value
+
+    def render(self) -> list[str]:
+        lines = [f"# HELP {self.name} {self.help}", f"# TYPE {self.name} histogram"]
+        with self._lock:
+            items = sorted((k, list(v)) for k, v in self._counts.items())
+            sums = dict(self._sums)
+        for key, counts in items:
+            for bound, count in zip(self.buckets, counts, strict=False):
+                lines.append(f"{self.name}_bucket{_labels(key, [('le', f'{bound:g}')])} {count}")
+            lines.append(f"{self.name}_bucket{_labels(key, [('le', '+Inf')])} {counts[-1]}")
+            lines.append(f"{self.name}_sum{_labels(key)} {sums[key]:.6f}")
+            lines.append(f"{self.name}_count{_labels(key)} {counts[-1]}")
+        return lines
+
+
+def gauge(name: str, help_text: str, values: Iterable[tuple[Labels, float]]) -> list[str]:
+    lines = [f"# HELP {name} {help_text}", f"# TYPE {name} gauge"]
+    lines += [f"{name}{_labels(k)} {v:g}" for k, v in values]
+    return lines
+
+
+class Metrics:
+    """The service's own instruments; database-backed gauges are read at scrape time."""
+
+    def __init__(self) -> None:
+        self.requests = Counter("physmem_http_requests_total", "HTTP requests answered")
+        self.latency = Histogram(
+            "physmem_http_request_duration_seconds", "HTTP request latency", LATENCY_BUCKETS
+        )
+        self.experiences = Counter("physmem_experiences_recorded_total", "Experiences stored")
+        self.surprises = Counter("physmem_surprises_total", "Experiences with rho < 1")
+        self.consolidations = Counter("physmem_consolidations_total", "Consolidation cycles")
+
+    def render(self, gauges: list[str]) -> str:
+        lines: list[str] = []
+        for instrument in (self.requests, self.experiences, self.surprises, self.consolidations):
+            lines += instrument.render()
+        lines += self.latency.render()
+        lines += gauges
+        return "\n".join(lines) + "\n"

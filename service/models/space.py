@@ -1,0 +1,28 @@
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import Integer, String
+from sqlalchemy.orm import Mapped, mapped_column
+
+from service.db.base import Base, utcnow
+
+
+class Space(Base):
+    """One deployment context of one task; owns its memory, task card and config."""
+
+    __tablename__ = "spaces"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(64), unique=True)
+    task: Mapped[dict[str, Any]]
+    config: Mapped[dict[str, Any]]
+    version: Mapped[int] = mapped_column(Integer, default=1)
+    # Episodes ended so far: the clock that decay, TTL and the consolidation interval count in.
+    episodes_ended: Mapped[int] = mapped_column(Integer, default=0)
+    last_consolidated_episode: Mapped[int] = mapped_column(Integer, default=0)
+    pending_surprises: Mapped[int] = mapped_column(Integer, default=0)
+    last_surprise_at: Mapped[datetime | None]
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(default=utcnow, onupdate=utcnow)

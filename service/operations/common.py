@@ -1,0 +1,81 @@
+from __future__ import annotations
+
+import base64
+import binascii
+import hashlib
+import json
+import uuid
+from typing import Any
+
+from pydantic import BaseModel
+from sqlalchemy.orm import Session
+
+from service.auth import Permission, Principal
+from service.errors import Forbidden, Invalid, NotFound
+from service.models import Space
+from service.repositories.spaces import SpaceRepository
+from service.schemas.space import SpaceConfig
+
+
+def new_rule_id() -> str:
+    return uuid.uuid4().hex[:16]
+
+
+def require(principal: Principal, permission: Permission) -> None:
+    if not principal.can(permission):
+        raise Forbidden(f"a {principal.role} key may not do this ({permission})")
+
+
+def space_for(
+    session: Session, principal: Principal, name: str, permission: Permission
+) -> Space:
+    """The space a request acts on, once the key is allowed to act on it."""
+    require(principal, permission)
+    if not principal.may_touch(name):
+        raise Forbidden(f"this key is not scoped to space {name!r}")
+    space = SpaceRepository(session).by_name(name)
+    if space is None:
+        raise NotFound(f"no space {name!r}")
+    return space
+
+
+def config_of(space: Space) -> SpaceConfig:
+    return SpaceConfig.model_validate(space.config)
+
+
+def encode_cursor(value: Any) -> str:
+    raw = json.dumps(value, separators=(",", ":")).encode()
+    return base64.urlsafe_b64encode(raw).decode().rstrip("=")
+
+
+def decode_cursor(cursor: str | None) -> Any:
+    if cursor is None:
+        return None
+    try:
+        padded = cursor + "=" * (-len(cursor) % 4)
+        return json.loads(base64.urlsafe_b64decode(padded.encode()))
+    except (ValueError, binascii.Error, UnicodeDecodeError):
+        raise Invalid("cursor: not a cursor this service issued") from None
+
+
+def content_hash(model: BaseModel) -> str:
+    text = json.dumps(model.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def int_cursor(cursor: str | None) -> int | None:
+    value = decode_cursor(cursor)
+    if value is None:
+        return None
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise Invalid("cursor: not a cursor this service issued")
+    return value
+
+
+def str_cursor(cursor: str | None) -> str | None:
+    value = decode_cursor(cursor)
+    if value is None:
+        return None
+    if not isinstance(value, str):
+        raise Invalid("cursor: not a cursor this service issued")
+    return value

@@ -1,0 +1,85 @@
+"""The context a planner reads before a decision: ranked rules and the prompt block."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from sqlalchemy.orm import Session
+
+from service.auth import Permission, Principal
+from service.embedding.hashing import similarity
+from service.errors import Invalid
+from service.loop.retrieval import Line, confidence_tier, estimate_tokens, prompt_block, score
+from service.loop.rules import RuleView, expectation
+from service.models import Rule
+from service.operations.common import config_of, space_for
+from service.operations.rules import view
+from service.repositories.rules import RuleRepository
+from service.schemas.context import ContextRead, ServedRule
+
+
+def parse_state(text: str | None) -> dict[str, Any] | None:
+    if text is None:
+        return None
+    try:
+        state = json.loads(text)
+    except ValueError:
+        raise Invalid("state: not valid JSON") from None
+    if not isinstance(state, dict):
+        raise Invalid("state: expected a JSON object")
+    return state
+
+
+def _applies(rule: RuleView, action_type: str | None, state: Mapping[str, Any] | None) -> bool:
+    if action_type is not None and rule.actions and action_type not in rule.actions:
+        return False
+    if state is None:
+        return True
+    if rule.expect is None and not rule.arms:
+        return rule.when(state)  # GENERAL: no expectation, but its condition still filters
+    return expectation(rule, action_type or next(iter(rule.actions), ""), state) is not None
+
+
+def _served(rule: Rule, relevance: float) -> ServedRule:
+    return ServedRule(
+        id=rule.id, tier=rule.tier, type=rule.type,  # type: ignore[arg-type]
+        statement=rule.statement, actions=list(rule.actions), when=rule.when,
+        expect=rule.expect, confidence=rule.confidence,
+        confidence_tier=confidence_tier(rule.confidence), importance=rule.importance,
+        score=round(score(relevance, rule.confidence, rule.importance, rule.recent), 6),
+    )
+
+
+def _rank(rules: Sequence[Rule], q: str | None, k: int) -> list[ServedRule]:
+    if k <= 0 or not rules:
+        return []
+    relevance = [1.0] * len(rules)
+    if q:
+        # An unrelated statement keeps a floor: it already passed the symbolic filter.
+        relevance = [0.25 + 0.75 * float(s) for s in similarity(q, [r.statement for r in rules])]
+    served = [_served(rule, rel) for rule, rel in zip(rules, relevance, strict=True)]
+    served.sort(key=lambda s: (-s.score, s.id))
+    return served[:k]
+
+
+def build(session: Session, principal: Principal, space_name: str, k: int | None,
+          action_type: str | None, q: str | None, state_text: str | None) -> ContextRead:
+    space = space_for(session, principal, space_name, Permission.CONTEXT_READ)
+    config = config_of(space)
+    state = parse_state(state_text)
+    principles: list[Rule] = []
+    hypotheses: list[Rule] = []
+    for rule in RuleRepository(session).served(space.id):
+        if not _applies(view(rule), action_type, state):
+            continue
+        (principles if rule.tier == "principle" else hypotheses).append(rule)
+    top = _rank(principles, q, config.principles_in_prompt if k is None else k)
+    testing = _rank(hypotheses, q, config.hypotheses_in_prompt if config.working_memory else 0)
+    block = prompt_block(
+        [Line(p.type, p.statement, p.confidence) for p in top],
+        [Line(h.type, h.statement, h.confidence) for h in testing],
+    )
+    return ContextRead(principles=top, hypotheses=testing, prompt_block=block,
+                       token_estimate=estimate_tokens(block))

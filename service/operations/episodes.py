@@ -1,0 +1,85 @@
+"""Episode end: the clock ticks, unreinforced principles decay, episodic memory is collected."""
+
+from __future__ import annotations
+
+from sqlalchemy import select, update
+from sqlalchemy.orm import Session
+
+from service.auth import Permission, Principal
+from service.db.base import utcnow
+from service.loop.forgetting import DecayInput, Stored, collect, decay
+from service.models import Episode, Rule, Space
+from service.operations.common import config_of, space_for
+from service.operations.rules import record_change, snapshot
+from service.repositories.episodes import EpisodeRepository
+from service.repositories.experiences import ExperienceRepository
+from service.repositories.spaces import SpaceRepository
+from service.schemas.episode import EpisodeEnd, EpisodeEndResult
+
+
+def end(session: Session, principal: Principal, space_name: str, label: str,
+        body: EpisodeEnd) -> tuple[EpisodeEndResult, bool]:
+    """End an episode once; ending it again answers what the first end did."""
+    space = space_for(session, principal, space_name, Permission.EPISODE_END)
+    episodes = EpisodeRepository(session)
+    known = episodes.by_label(space.id, label)
+    if known is not None:
+        return EpisodeEndResult.model_validate(known.result), False
+    config = config_of(space)
+    number = SpaceRepository(session).advance_clock(space.id)
+    count, mean_rho = ExperienceRepository(session).episode_summary(space.id, label)
+    decayed = retired = collected = 0
+    if config.forgetting:
+        decayed, retired = _decay(session, space, number, config.decay_gamma,
+                                  config.retire_importance)
+        collected = collect_episodic(session, space, number, config.n_max,
+                                     config.folded_ttl_episodes)
+    outcome = EpisodeEndResult(
+        episode=label, number=number, experiences=count, mean_rho=mean_rho,
+        decayed=decayed, retired=retired, collected=collected,
+        consolidation_due=number - space.last_consolidated_episode
+        >= config.consolidation_interval_episodes,
+    )
+    episodes.add(Episode(space_id=space.id, label=label, number=number, success=body.success,
+                         score=body.score, experiences=count, mean_rho=mean_rho,
+                         result=outcome.model_dump(mode="json")))
+    return outcome, True
+
+
+def _decay(session: Session, space: Space, number: int, gamma: float,
+           floor: float) -> tuple[int, int]:
+    rows = session.execute(
+        select(Rule.id, Rule.importance, Rule.pinned, Rule.reinforced_episode).where(
+            Rule.space_id == space.id, Rule.tier == "principle", Rule.status == "active"
+        )
+    ).all()
+    changes = decay([DecayInput(*row) for row in rows], number, gamma, floor)
+    if not changes:
+        return 0, 0
+    session.execute(
+        update(Rule),
+        [{"id": c.id, "importance": c.importance} for c in changes],
+        execution_options={"synchronize_session": False},
+    )
+    retiring = [c.id for c in changes if c.retire]
+    if retiring:
+        now = utcnow()
+        for rule in session.scalars(select(Rule).where(Rule.id.in_(retiring))):
+            before = snapshot(rule)
+            rule.status = "retired"
+            rule.version += 1
+            rule.updated_at = now
+            session.flush()
+            record_change(session, rule, "retire", None, before, now)
+    return len(changes), len(retiring)
+
+
+def collect_episodic(session: Session, space: Space, number: int, n_max: int,
+                     ttl: int) -> int:
+    experiences = ExperienceRepository(session)
+    total, _ = experiences.counts(space.id)
+    if total <= n_max:
+        return 0
+    candidates = [Stored(c.id, c.folded, c.success, c.recorded_episode)
+                  for c in experiences.collection_candidates(space.id)]
+    return experiences.delete_ids(collect(candidates, n_max, ttl, number))

@@ -1,0 +1,161 @@
+"""Record experiences (with resonance) and read them back."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from sqlalchemy import update
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from service.auth import Permission, Principal
+from service.db.base import utcnow
+from service.errors import Conflict, Invalid
+from service.loop.resonance import active_rules, resonance
+from service.loop.rules import Observed, RuleView
+from service.models import Experience, Rule, Space
+from service.operations.common import config_of, content_hash, encode_cursor, int_cursor, space_for
+from service.operations.rules import view
+from service.repositories.experiences import ExperienceFilter, ExperienceRepository
+from service.repositories.rules import RuleRepository
+from service.repositories.spaces import SpaceRepository
+from service.schemas.common import Page
+from service.schemas.experience import ExperienceCreate, ExperienceRead, RecordResult
+
+ATTEMPTS = 3
+
+
+def read(row: Experience) -> ExperienceRead:
+    return ExperienceRead(
+        id=row.id, client_id=row.client_id, episode=row.episode, step=row.step,
+        action=row.action, outcome=row.outcome, context=row.context,
+        symbolic_state=row.symbolic_state, observation=row.observation,
+        applied_principles=list(row.applied.get("principles", [])),
+        applied_hypotheses=list(row.applied.get("hypotheses", [])),
+        rho=row.rho, surprise=row.surprise, folded=row.folded, folded_into=row.folded_into,
+        created_at=row.created_at,
+    )
+
+
+def result(row: Experience) -> RecordResult:
+    return RecordResult(id=row.id, client_id=row.client_id, rho=row.rho, surprise=row.surprise,
+                        active_rules=list(row.active_rules))
+
+
+@dataclass
+class _Rules:
+    """The rules an incoming experience can be checked against, fetched once per request."""
+
+    served: list[RuleView]
+    by_id: dict[str, RuleView]
+
+    @classmethod
+    def load(cls, session: Session, space_id: int, wanted: set[str]) -> _Rules:
+        repository = RuleRepository(session)
+        served = [view(r) for r in repository.served(space_id)]
+        by_id = {r.id: r for r in served}
+        missing = wanted - by_id.keys()
+        by_id.update({r.id: view(r) for r in repository.by_ids(space_id, missing)})
+        return cls(served, by_id)
+
+
+@dataclass(frozen=True, slots=True)
+class Recorded:
+    results: list[RecordResult]
+    created: int
+
+
+def record(session: Session, principal: Principal, space_name: str,
+           items: Sequence[ExperienceCreate], max_batch: int) -> Recorded:
+    if len(items) > max_batch:
+        raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
+    space = space_for(session, principal, space_name, Permission.EXPERIENCE_WRITE)
+    for attempt in range(ATTEMPTS):
+        try:
+            with session.begin_nested():
+                return _record(session, space, items)
+        except IntegrityError:
+            # Another writer stored one of these client_ids first; the next pass replays it.
+            if attempt == ATTEMPTS - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+def _record(session: Session, space: Space, items: Sequence[ExperienceCreate]) -> Recorded:
+    config = config_of(space)
+    experiences = ExperienceRepository(session)
+    hashes = [content_hash(item) for item in items]
+    known = experiences.by_client_ids(space.id, {i.client_id for i in items if i.client_id})
+    wanted = {rid for i in items for rid in (*i.applied_principles, *i.applied_hypotheses)}
+    rules: _Rules | None = None
+    rows: list[Experience] = []
+    answer: list[Experience] = []
+    for index, (item, body_hash) in enumerate(zip(items, hashes, strict=True)):
+        prior = known.get(item.client_id) if item.client_id else None
+        if prior is not None:
+            if prior.body_hash != body_hash:
+                raise Conflict(f"experiences[{index}]: client_id {item.client_id!r} was first "
+                               "recorded with a different body")
+            answer.append(prior)
+            continue
+        if rules is None:
+            rules = _Rules.load(session, space.id, wanted)
+        observed = Observed(item.action.type, item.symbolic_state, item.outcome.success)
+        applied_ids = [*item.applied_principles, *item.applied_hypotheses]
+        applied = [rules.by_id[i] for i in applied_ids if i in rules.by_id] if applied_ids else None
+        echo = resonance(observed, active_rules(observed, applied, rules.served))
+        row = Experience(
+            space_id=space.id, client_id=item.client_id, body_hash=body_hash,
+            episode=item.episode, step=item.step, recorded_episode=space.episodes_ended,
+            action_type=item.action.type, action=item.action.model_dump(mode="json"),
+            success=item.outcome.success, reward=item.outcome.reward,
+            fail_tag=item.outcome.fail_tag, error_code=item.outcome.error_code,
+            outcome=item.outcome.model_dump(mode="json"), context=item.context,
+            symbolic_state=item.symbolic_state, observation=item.observation,
+            applied={"principles": item.applied_principles,
+                     "hypotheses": item.applied_hypotheses},
+            active_rules=list(echo.active), rho=echo.rho,
+            # Without the resonance filter every experience is news to consolidation.
+            surprise=echo.surprise or not config.resonance, folded=False,
+        )
+        rows.append(row)
+        answer.append(row)
+        if item.client_id:
+            known[item.client_id] = row
+    if not rows:
+        return Recorded([result(r) for r in answer], 0)
+    experiences.add_all(rows)
+    surprises = sum(1 for r in rows if r.surprise)
+    if surprises:
+        SpaceRepository(session).note_surprises(space.id, surprises, utcnow())
+    if config.resonance:
+        _reinforce(session, space, rows)
+    return Recorded([result(r) for r in answer], len(rows))
+
+
+def _reinforce(session: Session, space: Space, rows: Sequence[Experience]) -> None:
+    """rho == 1: every active rule anticipated the outcome; its principles count as reinforced
+    in the episode under way."""
+    reinforced = {rid for r in rows if r.rho == 1.0 for rid in r.active_rules}
+    if not reinforced:
+        return
+    session.execute(
+        update(Rule)
+        .where(Rule.space_id == space.id, Rule.id.in_(reinforced), Rule.tier == "principle")
+        .values(reinforced_episode=space.episodes_ended + 1,
+                reinforcements=Rule.reinforcements + 1)
+        .execution_options(synchronize_session=False)
+    )
+
+
+def page(session: Session, principal: Principal, space_name: str, where: ExperienceFilter,
+         cursor: str | None, limit: int) -> Page[ExperienceRead]:
+    space = space_for(session, principal, space_name, Permission.EXPERIENCE_READ)
+    rows = ExperienceRepository(session).page(space.id, where, int_cursor(cursor), limit + 1)
+    more = len(rows) > limit
+    rows = list(rows[:limit])
+    return Page[ExperienceRead](
+        items=[read(r) for r in rows],
+        next_cursor=encode_cursor(rows[-1].id) if more else None,
+    )

@@ -1,0 +1,229 @@
+"""Operator work on hypotheses and principles; every change leaves a history row."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from datetime import datetime
+from typing import Any
+
+from physmem_client.predicates import canonical
+from sqlalchemy.orm import Session
+
+from service.auth import Permission, Principal
+from service.db.base import utcnow
+from service.errors import Conflict, Invalid, NotFound
+from service.loop.retrieval import confidence_tier, recent_resonance
+from service.loop.rules import Arm, RuleView, matcher_for
+from service.models import Rule, RuleChange, Space
+from service.operations.common import (
+    decode_cursor,
+    encode_cursor,
+    int_cursor,
+    new_rule_id,
+    space_for,
+)
+from service.operations.spaces import check_if_match
+from service.repositories.rules import RuleHistoryRepository, RuleRepository
+from service.schemas.common import Page
+from service.schemas.rule import RuleChangeRead, RuleCreate, RuleRead, RuleUpdate
+
+TIER_STATUSES = {"hypothesis": {"testing", "promoted", "refuted"}, "principle": {"active", "retired"}}
+DEFAULT_STATUS = {"hypothesis": "testing", "principle": "active"}
+DEFAULT_CONFIDENCE = {"hypothesis": 0.5, "principle": 0.8}
+
+
+def fingerprint(type_: str, actions: list[str], when: dict[str, Any], expect: str | None,
+                arms: list[dict[str, Any]]) -> str:
+    text = json.dumps(
+        [type_, sorted(set(actions)), canonical(when), expect,
+         sorted(canonical(a.get("when")) + str(a.get("expect")) for a in arms)],
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def read(rule: Rule) -> RuleRead:
+    total = rule.support + rule.contradict
+    return RuleRead(
+        id=rule.id, tier=rule.tier, type=rule.type,  # type: ignore[arg-type]
+        statement=rule.statement, trigger_conditions=rule.trigger_conditions,
+        evidence=rule.evidence, actions=list(rule.actions), when=rule.when,
+        expect=rule.expect, arms=list(rule.arms),  # type: ignore[arg-type]
+        confidence=rule.confidence, confidence_tier=confidence_tier(rule.confidence),
+        importance=rule.importance, status=rule.status, pinned=rule.pinned,
+        support=rule.support, contradict=rule.contradict,
+        accuracy=rule.support / total if total else None,
+        recent_resonance=recent_resonance(rule.recent) if rule.recent else None,
+        evidence_ids=list(rule.evidence_ids)[-50:], source=rule.source, version=rule.version,
+        created_at=rule.created_at, updated_at=rule.updated_at,
+    )
+
+
+def view(rule: Rule) -> RuleView:
+    """The loop's plain picture of a stored rule."""
+    return RuleView(
+        id=rule.id, tier=rule.tier, type=rule.type, actions=frozenset(rule.actions),
+        when=matcher_for(rule.when), expect=rule.expect, confidence=rule.confidence,
+        importance=rule.importance,
+        arms=tuple(Arm(matcher_for(a.get("when")), str(a["expect"])) for a in rule.arms),
+        recent=tuple(bool(x) for x in rule.recent),
+    )
+
+
+def snapshot(rule: Rule) -> dict[str, Any]:
+    return read(rule).model_dump(mode="json")
+
+
+def etag(rule: Rule) -> str:
+    return f'"{rule.id}.{rule.version}"'
+
+
+def record_change(session: Session, rule: Rule, change: str, key_id: str | None,
+                  before: dict[str, Any] | None, at: datetime | None = None) -> None:
+    after = None if change == "delete" else snapshot(rule)
+    RuleHistoryRepository(session).add(
+        RuleChange(space_id=rule.space_id, rule_id=rule.id, change=change, key_id=key_id,
+                   before=before, after=after, at=at or utcnow())
+    )
+
+
+def row_values(space: Space, tier: str, body: RuleCreate, source: str) -> dict[str, Any]:
+    """Column values of a new rule, validated against the tier it goes into."""
+    status = body.status or DEFAULT_STATUS[tier]
+    if status not in TIER_STATUSES[tier]:
+        raise Invalid(f"status: a {tier} is one of {sorted(TIER_STATUSES[tier])}")
+    arms = [a.model_dump(mode="json") for a in body.arms]
+    now = utcnow()
+    return {
+        "id": new_rule_id(), "space_id": space.id, "tier": tier, "status": status,
+        "pinned": body.pinned, "type": body.type, "statement": body.statement,
+        "trigger_conditions": body.trigger_conditions, "evidence": body.evidence,
+        "actions": list(body.actions), "when": body.when, "expect": body.expect, "arms": arms,
+        "fingerprint": fingerprint(body.type, body.actions, body.when, body.expect, arms),
+        "confidence": body.confidence if body.confidence is not None
+        else DEFAULT_CONFIDENCE[tier],
+        "importance": body.importance, "support": body.support, "contradict": body.contradict,
+        "evidence_ids": [], "recent": [], "source": source, "attributed_through": 0,
+        "created_episode": space.episodes_ended, "reinforced_episode": space.episodes_ended,
+        "reinforcements": 0, "promoted_episode": None, "version": 1,
+        "created_at": now, "updated_at": now,
+    }
+
+
+def create(session: Session, principal: Principal, space_name: str, tier: str,
+           body: RuleCreate) -> Rule:
+    space = space_for(session, principal, space_name, Permission.RULE_WRITE)
+    values = row_values(space, tier, body, "operator")
+    repository = RuleRepository(session)
+    duplicate = repository.fingerprints(space.id).get(values["fingerprint"])
+    if duplicate is not None:
+        raise Conflict(f"rule {duplicate} already says this (same type, actions and predicate)")
+    rule = repository.add(Rule(**values))
+    record_change(session, rule, "create", principal.key_id, None)
+    return rule
+
+
+def get(session: Session, principal: Principal, space_name: str, tier: str, rule_id: str) -> Rule:
+    space = space_for(session, principal, space_name, Permission.RULE_READ)
+    rule = RuleRepository(session).get(space.id, rule_id)
+    if rule is None or rule.tier != tier:
+        raise NotFound(f"no {tier} {rule_id!r} in space {space_name!r}")
+    return rule
+
+
+def page(session: Session, principal: Principal, space_name: str, tier: str,
+         status: str | None, action_type: str | None, cursor: str | None,
+         limit: int) -> Page[RuleRead]:
+    space = space_for(session, principal, space_name, Permission.RULE_READ)
+    raw = decode_cursor(cursor)
+    after: tuple[datetime, str] | None = None
+    if raw is not None:
+        try:
+            after = (datetime.fromisoformat(raw[0]), str(raw[1]))
+        except (TypeError, ValueError, IndexError, KeyError):
+            raise Invalid("cursor: not a cursor this service issued") from None
+    rows = RuleRepository(session).page(space.id, tier, status, action_type, after, limit + 1)
+    more = len(rows) > limit
+    rows = list(rows[:limit])
+    last = rows[-1] if rows else None
+    return Page[RuleRead](
+        items=[read(r) for r in rows],
+        next_cursor=encode_cursor([last.created_at.isoformat(), last.id]) if more and last else None,
+    )
+
+
+MOVES = {"hypothesis": {"testing", "refuted", "promoted"}, "principle": {"active", "retired", "testing"}}
+
+
+def _move(rule: Rule, status: str, episode: int) -> str:
+    """Apply a status change an operator asked for; returns the history verb."""
+    if status not in MOVES[rule.tier]:
+        raise Invalid(f"status: a {rule.tier} can be set to one of {sorted(MOVES[rule.tier])}")
+    if rule.tier == "hypothesis" and status == "promoted":
+        rule.tier, rule.status, rule.promoted_episode = "principle", "active", episode
+        return "promote"
+    if rule.tier == "principle" and status == "testing":
+        rule.tier, rule.status, rule.pinned = "hypothesis", "testing", False
+        return "demote"
+    rule.status = status
+    return {"retired": "retire", "refuted": "refute"}.get(status, "update")
+
+
+def update(session: Session, principal: Principal, space_name: str, tier: str, rule_id: str,
+           body: RuleUpdate, if_match: str | None) -> Rule:
+    space = space_for(session, principal, space_name, Permission.RULE_WRITE)
+    repository = RuleRepository(session)
+    rule = repository.get(space.id, rule_id, lock=True)
+    if rule is None or rule.tier != tier:
+        raise NotFound(f"no {tier} {rule_id!r} in space {space_name!r}")
+    check_if_match(if_match, etag(rule))
+    before = snapshot(rule)
+    fields = body.model_dump(exclude_unset=True, exclude={"status"})
+    for name, value in fields.items():
+        if value is None:
+            raise Invalid(f"{name}: may not be null")
+        setattr(rule, name, value)
+    change = "update"
+    if body.status is not None:
+        change = _move(rule, body.status, space.episodes_ended)
+    rule.fingerprint = fingerprint(rule.type, rule.actions, rule.when, rule.expect, rule.arms)
+    if "when" in fields or "actions" in fields:
+        duplicate = repository.fingerprints(space.id).get(rule.fingerprint)
+        if duplicate is not None and duplicate != rule.id:
+            raise Conflict(f"rule {duplicate} already says this (same type, actions and predicate)")
+    rule.version += 1
+    rule.updated_at = utcnow()
+    session.flush()
+    record_change(session, rule, change, principal.key_id, before)
+    return rule
+
+
+def delete(session: Session, principal: Principal, space_name: str, tier: str, rule_id: str,
+           if_match: str | None) -> None:
+    space = space_for(session, principal, space_name, Permission.RULE_WRITE)
+    repository = RuleRepository(session)
+    rule = repository.get(space.id, rule_id, lock=True)
+    if rule is None or rule.tier != tier:
+        raise NotFound(f"no {tier} {rule_id!r} in space {space_name!r}")
+    check_if_match(if_match, etag(rule))
+    record_change(session, rule, "delete", principal.key_id, snapshot(rule))
+    repository.delete(rule)
+
+
+def history(session: Session, principal: Principal, space_name: str, rule_id: str,
+            cursor: str | None, limit: int) -> Page[RuleChangeRead]:
+    space = space_for(session, principal, space_name, Permission.RULE_READ)
+    repository = RuleHistoryRepository(session)
+    after = int_cursor(cursor)
+    if RuleRepository(session).get(space.id, rule_id) is None and not repository.exists_for(
+        space.id, rule_id
+    ):
+        raise NotFound(f"no rule {rule_id!r} in space {space_name!r}")
+    rows = repository.page(space.id, rule_id, after, limit + 1)
+    more = len(rows) > limit
+    rows = list(rows[:limit])
+    return Page[RuleChangeRead](
+        items=[RuleChangeRead.model_validate(r, from_attributes=True) for r in rows],
+        next_cursor=encode_cursor(rows[-1].id) if more else None,
+    )

@@ -1,0 +1,95 @@
+from __future__ import annotations
+
+from sqlalchemy.orm import Session
+
+from service.auth import Permission, Principal
+from service.errors import Conflict, Forbidden, PreconditionFailed
+from service.models import Space
+from service.operations.common import encode_cursor, require, space_for, str_cursor
+from service.repositories.spaces import SpaceRepository
+from service.schemas.common import Page
+from service.schemas.space import SpaceConfig, SpaceCreate, SpaceRead, SpaceUpdate, TaskCard
+
+
+def read(space: Space) -> SpaceRead:
+    return SpaceRead(
+        name=space.name,
+        task=TaskCard.model_validate(space.task),
+        config=SpaceConfig.model_validate(space.config),
+        episodes_ended=space.episodes_ended,
+        pending_surprises=space.pending_surprises,
+        version=space.version,
+        created_at=space.created_at,
+        updated_at=space.updated_at,
+    )
+
+
+def etag(space: Space) -> str:
+    return f'"space-{space.id}.{space.version}"'
+
+
+def check_if_match(if_match: str | None, current: str) -> None:
+    if if_match is None:
+        return
+    offered = {tag.strip() for tag in if_match.split(",")}
+    if "*" not in offered and current not in offered and f"W/{current}" not in offered:
+        raise PreconditionFailed(f"the resource changed; its ETag is now {current}")
+
+
+def create(session: Session, principal: Principal, body: SpaceCreate) -> Space:
+    require(principal, Permission.SPACE_ADMIN)
+    if not principal.may_touch(body.name):
+        raise Forbidden(f"this key is not scoped to space {body.name!r}")
+    repository = SpaceRepository(session)
+    if repository.by_name(body.name) is not None:
+        raise Conflict(f"space {body.name!r} exists")
+    config = SpaceConfig.model_validate(body.config.model_dump(exclude_none=True))
+    return repository.add(
+        Space(
+            name=body.name,
+            task=body.task.model_dump(mode="json"),
+            config=config.model_dump(mode="json"),
+            episodes_ended=0,
+            last_consolidated_episode=0,
+            pending_surprises=0,
+            version=1,
+        )
+    )
+
+
+def page(
+    session: Session, principal: Principal, cursor: str | None, limit: int
+) -> Page[SpaceRead]:
+    require(principal, Permission.SPACE_READ)
+    after = str_cursor(cursor)
+    rows = SpaceRepository(session).page(principal.spaces, after, limit + 1)
+    more = len(rows) > limit
+    rows = rows[:limit]
+    return Page[SpaceRead](
+        items=[read(s) for s in rows],
+        next_cursor=encode_cursor(rows[-1].name) if more else None,
+    )
+
+
+def get(session: Session, principal: Principal, name: str) -> Space:
+    return space_for(session, principal, name, Permission.SPACE_READ)
+
+
+def update(
+    session: Session, principal: Principal, name: str, body: SpaceUpdate, if_match: str | None
+) -> Space:
+    space = space_for(session, principal, name, Permission.SPACE_CONFIGURE)
+    check_if_match(if_match, etag(space))
+    if body.task is not None:
+        space.task = body.task.model_dump(mode="json")
+    if body.config is not None:
+        merged = {**space.config, **body.config.model_dump(exclude_none=True)}
+        space.config = SpaceConfig.model_validate(merged).model_dump(mode="json")
+    space.version += 1
+    session.flush()
+    return space
+
+
+def delete(session: Session, principal: Principal, name: str) -> None:
+    space = space_for(session, principal, name, Permission.SPACE_ADMIN)
+    SpaceRepository(session).delete(space)

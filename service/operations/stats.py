@@ -1,0 +1,45 @@
+from __future__ import annotations
+
+from sqlalchemy.orm import Session
+
+from service.auth import Permission, Principal
+from service.operations.common import space_for
+from service.repositories.episodes import EpisodeRepository
+from service.repositories.experiences import ExperienceRepository
+from service.repositories.reports import ReportRepository
+from service.repositories.rules import RuleRepository
+from service.schemas.report import ConsolidationReportRead
+from service.schemas.stats import EpisodeResonance, StatsRead, TierCounts
+
+EPISODES_SHOWN = 200
+REPORTS_SHOWN = 50
+
+
+def stats(session: Session, principal: Principal, space_name: str) -> StatsRead:
+    space = space_for(session, principal, space_name, Permission.STATS_READ)
+    total, folded = ExperienceRepository(session).counts(space.id)
+    rules = RuleRepository(session)
+    counts = rules.counts(space.id)
+    tiers = TierCounts(
+        experiences=total,
+        experiences_folded=folded,
+        hypotheses_testing=counts.get(("hypothesis", "testing"), 0),
+        hypotheses_promoted=rules.promoted_count(space.id),
+        hypotheses_refuted=counts.get(("hypothesis", "refuted"), 0),
+        principles_active=counts.get(("principle", "active"), 0),
+        principles_retired=counts.get(("principle", "retired"), 0),
+        principles_pinned=rules.pinned_count(space.id),
+    )
+    episodes = EpisodeRepository(session).latest(space.id, EPISODES_SHOWN)
+    reports = ReportRepository(session).latest(space.id, REPORTS_SHOWN)
+    return StatsRead(
+        space=space.name,
+        episodes_ended=space.episodes_ended,
+        pending_surprises=space.pending_surprises,
+        tiers=tiers,
+        resonance=[EpisodeResonance(episode=e.label, number=e.number, success=e.success,
+                                    experiences=e.experiences, mean_rho=e.mean_rho)
+                   for e in episodes],
+        reports=[ConsolidationReportRead.model_validate(r, from_attributes=True)
+                 for r in reports],
+    )

@@ -1,0 +1,105 @@
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass
+
+from sqlalchemy import case, delete, func, select
+from sqlalchemy.orm import Session
+
+from service.models import Experience
+
+
+@dataclass(frozen=True, slots=True)
+class ExperienceFilter:
+    episode: str | None = None
+    action_type: str | None = None
+    success: bool | None = None
+    folded: bool | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class CollectionCandidate:
+    id: int
+    folded: bool
+    success: bool
+    recorded_episode: int
+
+
+class ExperienceRepository:
+    def __init__(self, session: Session) -> None:
+        self.session = session
+
+    def by_client_ids(self, space_id: int, client_ids: Collection[str]) -> dict[str, Experience]:
+        if not client_ids:
+            return {}
+        rows = self.session.scalars(
+            select(Experience).where(
+                Experience.space_id == space_id, Experience.client_id.in_(client_ids)
+            )
+        )
+        return {row.client_id: row for row in rows if row.client_id is not None}
+
+    def add_all(self, experiences: Sequence[Experience]) -> None:
+        self.session.add_all(experiences)
+        self.session.flush()
+
+    def page(
+        self, space_id: int, where: ExperienceFilter, after: int | None, limit: int
+    ) -> Sequence[Experience]:
+        query = select(Experience).where(Experience.space_id == space_id)
+        if where.episode is not None:
+            query = query.where(Experience.episode == where.episode)
+        if where.action_type is not None:
+            query = query.where(Experience.action_type == where.action_type)
+        if where.success is not None:
+            query = query.where(Experience.success.is_(where.success))
+        if where.folded is not None:
+            query = query.where(Experience.folded.is_(where.folded))
+        if after is not None:
+            query = query.where(Experience.id > after)
+        return self.session.scalars(query.order_by(Experience.id).limit(limit)).all()
+
+    def episode_summary(self, space_id: int, episode: str) -> tuple[int, float | None]:
+        count, mean = self.session.execute(
+            select(func.count(Experience.id), func.avg(Experience.rho)).where(
+                Experience.space_id == space_id, Experience.episode == episode
+            )
+        ).one()
+        return int(count), None if mean is None else float(mean)
+
+    def counts(self, space_id: int) -> tuple[int, int]:
+        total, folded = self.session.execute(
+            select(
+                func.count(Experience.id),
+                func.coalesce(func.sum(case((Experience.folded.is_(True), 1), else_=0)), 0),
+            ).where(Experience.space_id == space_id)
+        ).one()
+        return int(total), int(folded)
+
+    def counts_all_spaces(self) -> list[tuple[int, int]]:
+        rows = self.session.execute(
+            select(Experience.space_id, func.count(Experience.id)).group_by(Experience.space_id)
+        )
+        return [(int(space), int(count)) for space, count in rows]
+
+    def collection_candidates(self, space_id: int) -> list[CollectionCandidate]:
+        rows = self.session.execute(
+            select(
+                Experience.id, Experience.folded, Experience.success, Experience.recorded_episode
+            ).where(Experience.space_id == space_id)
+        )
+        return [CollectionCandidate(*row) for row in rows]
+
+    def delete_ids(self, ids: Collection[int]) -> int:
+        if not ids:
+            return 0
+        deleted = 0
+        chunk = list(ids)
+        for start in range(0, len(chunk), 500):
+            result = self.session.execute(
+                delete(Experience)
+                .where(Experience.id.in_(chunk[start : start + 500]))
+                .execution_options(synchronize_session=False)
+            )
+            deleted += int(result.rowcount)  # type: ignore[attr-defined]
+        return deleted

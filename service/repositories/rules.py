@@ -1,0 +1,157 @@
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import func, insert, select, tuple_
+from sqlalchemy.orm import Session
+
+from service.models import Rule, RuleChange
+
+SERVED = (("principle", "active"), ("hypothesis", "testing"))
+
+
+class RuleRepository:
+    def __init__(self, session: Session) -> None:
+        self.session = session
+
+    def get(self, space_id: int, rule_id: str, *, lock: bool = False) -> Rule | None:
+        query = select(Rule).where(Rule.space_id == space_id, Rule.id == rule_id)
+        if lock:
+            query = query.with_for_update()
+        return self.session.scalars(query).one_or_none()
+
+    def page(
+        self,
+        space_id: int,
+        tier: str,
+        status: str | None,
+        action_type: str | None,
+        after: tuple[datetime, str] | None,
+        limit: int,
+    ) -> Sequence[Rule]:
+        query = select(Rule).where(Rule.space_id == space_id)
+        if tier == "hypothesis" and status == "promoted":
+            # Promoted hypotheses live on as principles; list those that came that way.
+            query = query.where(Rule.tier == "principle", Rule.promoted_episode.is_not(None))
+        else:
+            query = query.where(Rule.tier == tier)
+            if status is not None:
+                query = query.where(Rule.status == status)
+        if after is not None:
+            query = query.where(tuple_(Rule.created_at, Rule.id) > tuple_(*after))
+        query = query.order_by(Rule.created_at, Rule.id)
+        if action_type is None:
+            return self.session.scalars(query.limit(limit)).all()
+        # Actions live in a JSON list; filter in Python, reading ahead in bounded chunks.
+        found: list[Rule] = []
+        for rule in self.session.scalars(query.execution_options(yield_per=500)):
+            if not rule.actions or action_type in rule.actions:
+                found.append(rule)
+                if len(found) == limit:
+                    break
+        return found
+
+    def served(self, space_id: int) -> Sequence[Rule]:
+        """Active principles and hypotheses under test: what a planner can be shown."""
+        return self.session.scalars(
+            select(Rule).where(
+                Rule.space_id == space_id, tuple_(Rule.tier, Rule.status).in_(SERVED)
+            )
+        ).all()
+
+    def by_ids(self, space_id: int, ids: Collection[str]) -> Sequence[Rule]:
+        if not ids:
+            return []
+        return self.session.scalars(
+            select(Rule).where(Rule.space_id == space_id, Rule.id.in_(ids))
+        ).all()
+
+    def of_tier(self, space_id: int, tier: str) -> Sequence[Rule]:
+        return self.session.scalars(
+            select(Rule)
+            .where(Rule.space_id == space_id, Rule.tier == tier)
+            .order_by(Rule.created_at, Rule.id)
+        ).all()
+
+    def fingerprints(self, space_id: int) -> dict[str, str]:
+        rows = self.session.execute(
+            select(Rule.fingerprint, Rule.id).where(Rule.space_id == space_id)
+        )
+        return {fingerprint: rule_id for fingerprint, rule_id in rows}
+
+    def add(self, rule: Rule) -> Rule:
+        self.session.add(rule)
+        self.session.flush()
+        return rule
+
+    def bulk_add(self, rows: Sequence[dict[str, Any]]) -> None:
+        if rows:
+            self.session.execute(insert(Rule), list(rows))
+
+    def delete(self, rule: Rule) -> None:
+        self.session.delete(rule)
+        self.session.flush()
+
+    def counts(self, space_id: int) -> dict[tuple[str, str], int]:
+        rows = self.session.execute(
+            select(Rule.tier, Rule.status, func.count(Rule.id))
+            .where(Rule.space_id == space_id)
+            .group_by(Rule.tier, Rule.status)
+        )
+        return {(tier, status): int(count) for tier, status, count in rows}
+
+    def promoted_count(self, space_id: int) -> int:
+        return int(
+            self.session.scalar(
+                select(func.count(Rule.id)).where(
+                    Rule.space_id == space_id, Rule.promoted_episode.is_not(None)
+                )
+            )
+            or 0
+        )
+
+    def pinned_count(self, space_id: int) -> int:
+        return int(
+            self.session.scalar(
+                select(func.count(Rule.id)).where(Rule.space_id == space_id, Rule.pinned.is_(True))
+            )
+            or 0
+        )
+
+    def counts_all_spaces(self) -> list[tuple[int, str, str, int]]:
+        rows = self.session.execute(
+            select(Rule.space_id, Rule.tier, Rule.status, func.count(Rule.id)).group_by(
+                Rule.space_id, Rule.tier, Rule.status
+            )
+        )
+        return [(int(s), t, st, int(c)) for s, t, st, c in rows]
+
+
+class RuleHistoryRepository:
+    def __init__(self, session: Session) -> None:
+        self.session = session
+
+    def add(self, change: RuleChange) -> None:
+        self.session.add(change)
+
+    def bulk_add(self, rows: Sequence[dict[str, Any]]) -> None:
+        if rows:
+            self.session.execute(insert(RuleChange), list(rows))
+
+    def page(self, space_id: int, rule_id: str, after: int | None, limit: int) -> Sequence[RuleChange]:
+        query = select(RuleChange).where(
+            RuleChange.space_id == space_id, RuleChange.rule_id == rule_id
+        )
+        if after is not None:
+            query = query.where(RuleChange.id > after)
+        return self.session.scalars(query.order_by(RuleChange.id).limit(limit)).all()
+
+    def exists_for(self, space_id: int, rule_id: str) -> bool:
+        found = self.session.scalar(
+            select(RuleChange.id)
+            .where(RuleChange.space_id == space_id, RuleChange.rule_id == rule_id)
+            .limit(1)
+        )
+        return found is not None

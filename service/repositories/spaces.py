@@ -1,0 +1,67 @@
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+from datetime import datetime
+
+from sqlalchemy import select, update
+from sqlalchemy.orm import Session
+
+from service.models import Space
+
+
+class SpaceRepository:
+    def __init__(self, session: Session) -> None:
+        self.session = session
+
+    def by_name(self, name: str) -> Space | None:
+        return self.session.scalars(select(Space).where(Space.name == name)).one_or_none()
+
+    def page(self, names: Collection[str] | None, after: str | None, limit: int) -> Sequence[Space]:
+        query = select(Space).order_by(Space.name).limit(limit)
+        if names is not None:
+            query = query.where(Space.name.in_(names))
+        if after is not None:
+            query = query.where(Space.name > after)
+        return self.session.scalars(query).all()
+
+    def names(self) -> dict[int, str]:
+        return dict(self.session.execute(select(Space.id, Space.name)).tuples().all())
+
+    def all(self) -> Sequence[Space]:
+        return self.session.scalars(select(Space).order_by(Space.name)).all()
+
+    def add(self, space: Space) -> Space:
+        self.session.add(space)
+        self.session.flush()
+        return space
+
+    def delete(self, space: Space) -> None:
+        self.session.delete(space)
+        self.session.flush()
+
+    def note_surprises(self, space_id: int, count: int, at: datetime) -> None:
+        # An atomic increment: concurrent writers never lose each other's surprises.
+        self.session.execute(
+            update(Space)
+            .where(Space.id == space_id)
+            .values(pending_surprises=Space.pending_surprises + count, last_surprise_at=at)
+        )
+
+    def advance_clock(self, space_id: int) -> int:
+        self.session.execute(
+            update(Space)
+            .where(Space.id == space_id)
+            .values(episodes_ended=Space.episodes_ended + 1)
+        )
+        number = self.session.scalar(select(Space.episodes_ended).where(Space.id == space_id))
+        return int(number or 0)
+
+    def mark_consolidated(self, space_id: int, episode: int, surprises_seen: int) -> None:
+        self.session.execute(
+            update(Space)
+            .where(Space.id == space_id)
+            .values(
+                last_consolidated_episode=episode,
+                pending_surprises=Space.pending_surprises - surprises_seen,
+            )
+        )

@@ -1,0 +1,104 @@
+"""Experiences (tier 1): what a robot tried and what happened."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Any
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag
+
+from service.schemas.common import BoundedJSON, Strict
+
+
+def _label(value: object) -> object:
+    if isinstance(value, int) and not isinstance(value, bool):
+        return str(value)
+    return value
+
+
+EpisodeLabel = Annotated[
+    str,
+    BeforeValidator(_label),
+    Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9._:-]+$", examples=["12"]),
+]
+ClientId = Annotated[
+    str, Field(min_length=1, max_length=200, pattern=r"^[\x21-\x7e]+$", examples=["robot7-ep12-s3"])
+]
+RuleIds = Annotated[list[Annotated[str, Field(max_length=32)]], Field(max_length=100)]
+
+
+class Action(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    type: str = Field(min_length=1, max_length=100, examples=["insert"])
+    args: BoundedJSON = Field(default_factory=dict)
+    text: str = Field(default="", max_length=2000)
+
+
+class Outcome(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    success: bool
+    reward: float | None = Field(default=None, allow_inf_nan=False)
+    fail_tag: str | None = Field(default=None, max_length=100)
+    error_code: int | None = Field(default=None, ge=-(2**31), lt=2**31)
+
+
+class ExperienceCreate(Strict):
+    client_id: ClientId | None = Field(
+        default=None, description="Makes the write idempotent within the space"
+    )
+    episode: EpisodeLabel
+    step: int = Field(default=0, ge=0, lt=2**31)
+    action: Action
+    outcome: Outcome
+    context: BoundedJSON = Field(default_factory=dict)
+    symbolic_state: BoundedJSON = Field(default_factory=dict)
+    observation: BoundedJSON = Field(default_factory=dict)
+    applied_principles: RuleIds = Field(default_factory=list)
+    applied_hypotheses: RuleIds = Field(default_factory=list)
+
+
+class ExperienceBatch(Strict):
+    experiences: list[ExperienceCreate] = Field(min_length=1)
+
+
+def _body_kind(value: Any) -> str:
+    return "batch" if isinstance(value, dict) and "experiences" in value else "single"
+
+
+ExperiencePost = Annotated[
+    Annotated[ExperienceCreate, Tag("single")] | Annotated[ExperienceBatch, Tag("batch")],
+    Discriminator(_body_kind),
+]
+
+
+class RecordResult(BaseModel):
+    id: int
+    client_id: str | None
+    rho: float = Field(description="Share of the active rules the outcome agreed with")
+    surprise: bool = Field(description="rho < 1: nothing active anticipated this outcome")
+    active_rules: list[str]
+
+
+class RecordBatchResult(BaseModel):
+    items: list[RecordResult]
+
+
+class ExperienceRead(BaseModel):
+    id: int
+    client_id: str | None
+    episode: str
+    step: int
+    action: dict[str, Any]
+    outcome: dict[str, Any]
+    context: dict[str, Any]
+    symbolic_state: dict[str, Any]
+    observation: dict[str, Any]
+    applied_principles: list[str]
+    applied_hypotheses: list[str]
+    rho: float
+    surprise: bool
+    folded: bool
+    folded_into: str | None
+    created_at: datetime

@@ -1,0 +1,103 @@
+"""Spaces: a task card and the loop's configuration (DESIGN section 4)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Literal
+
+from pydantic import BaseModel, Field
+
+from service.schemas.common import SpaceName, Strict
+
+
+class TaskCard(Strict):
+    name: str = Field(min_length=1, max_length=200)
+    description: str = Field(default="", max_length=4000)
+    actions: list[str] = Field(default_factory=list, max_length=100)
+    key_properties: list[str] = Field(default_factory=list, max_length=200)
+
+
+class SpaceConfig(Strict):
+    """Hyperparameters (the paper's Appendix A), mechanism switches and backends."""
+
+    n_max: int = Field(default=3000, ge=10)
+    folded_ttl_episodes: int = Field(default=100, ge=1)
+    consolidation_interval_episodes: int = Field(default=50, ge=1)
+    consolidation_tick_seconds: float = Field(default=15.0, gt=0)
+    cluster_min_size: int = Field(default=2, ge=1)
+    cluster_similarity: float = Field(default=0.6, gt=0, le=1)
+    hypotheses_per_cluster: int = Field(default=2, ge=1, le=3)
+    promote_confidence: float = Field(default=0.8, ge=0, le=1)
+    promote_support: int = Field(default=3, ge=1)
+    promote_accuracy: float = Field(default=0.85, ge=0, le=1)
+    refute_confidence: float = Field(default=0.3, ge=0, le=1)
+    refute_contradictions: int = Field(default=2, ge=1)
+    principles_in_prompt: int = Field(default=5, ge=0, le=50)
+    hypotheses_in_prompt: int = Field(default=3, ge=0, le=50)
+    decay_gamma: float = Field(default=0.995, gt=0, le=1)
+    retire_importance: float = Field(default=0.2, ge=0, lt=1)
+    demote_window: int = Field(default=5, ge=1)
+    demote_contradictions: int = Field(default=3, ge=1)
+    initial_confidence: float = Field(default=0.5, ge=0, le=1)
+    resonance: bool = True
+    verification: bool = True
+    forgetting: bool = True
+    folding: bool = True
+    working_memory: bool = True
+    episodic: bool = True
+    reflection: Literal["induction", "openai"] = "induction"
+    embedder: Literal["hashing", "minilm"] = "hashing"
+
+
+class SpaceConfigPatch(Strict):
+    """Any subset of :class:`SpaceConfig`; the fields given replace the current ones."""
+
+    n_max: int | None = Field(default=None, ge=10)
+    folded_ttl_episodes: int | None = Field(default=None, ge=1)
+    consolidation_interval_episodes: int | None = Field(default=None, ge=1)
+    consolidation_tick_seconds: float | None = Field(default=None, gt=0)
+    cluster_min_size: int | None = Field(default=None, ge=1)
+    cluster_similarity: float | None = Field(default=None, gt=0, le=1)
+    hypotheses_per_cluster: int | None = Field(default=None, ge=1, le=3)
+    promote_confidence: float | None = Field(default=None, ge=0, le=1)
+    promote_support: int | None = Field(default=None, ge=1)
+    promote_accuracy: float | None = Field(default=None, ge=0, le=1)
+    refute_confidence: float | None = Field(default=None, ge=0, le=1)
+    refute_contradictions: int | None = Field(default=None, ge=1)
+    principles_in_prompt: int | None = Field(default=None, ge=0, le=50)
+    hypotheses_in_prompt: int | None = Field(default=None, ge=0, le=50)
+    decay_gamma: float | None = Field(default=None, gt=0, le=1)
+    retire_importance: float | None = Field(default=None, ge=0, lt=1)
+    demote_window: int | None = Field(default=None, ge=1)
+    demote_contradictions: int | None = Field(default=None, ge=1)
+    initial_confidence: float | None = Field(default=None, ge=0, le=1)
+    resonance: bool | None = None
+    verification: bool | None = None
+    forgetting: bool | None = None
+    folding: bool | None = None
+    working_memory: bool | None = None
+    episodic: bool | None = None
+    reflection: Literal["induction", "openai"] | None = None
+    embedder: Literal["hashing", "minilm"] | None = None
+
+
+class SpaceCreate(Strict):
+    name: SpaceName
+    task: TaskCard
+    config: SpaceConfigPatch = Field(default_factory=SpaceConfigPatch)
+
+
+class SpaceUpdate(Strict):
+    task: TaskCard | None = None
+    config: SpaceConfigPatch | None = None
+
+
+class SpaceRead(BaseModel):
+    name: str
+    task: TaskCard
+    config: SpaceConfig
+    episodes_ended: int
+    pending_surprises: int
+    version: int
+    created_at: datetime
+    updated_at: datetime

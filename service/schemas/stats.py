@@ -1,0 +1,33 @@
+from __future__ import annotations
+
+from pydantic import BaseModel
+
+from service.schemas.report import ConsolidationReportRead
+
+
+class TierCounts(BaseModel):
+    experiences: int
+    experiences_folded: int
+    hypotheses_testing: int
+    hypotheses_promoted: int
+    hypotheses_refuted: int
+    principles_active: int
+    principles_retired: int
+    principles_pinned: int
+
+
+class EpisodeResonance(BaseModel):
+    episode: str
+    number: int
+    success: bool
+    experiences: int
+    mean_rho: float | None
+
+
+class StatsRead(BaseModel):
+    space: str
+    episodes_ended: int
+    pending_surprises: int
+    tiers: TierCounts
+    resonance: list[EpisodeResonance]
+    reports: list[ConsolidationReportRead]

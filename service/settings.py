@@ -1,0 +1,31 @@
+"""One typed settings object, read from the environment (``PHYSMEM_`` prefix) or ``.env``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, SecretStr
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="PHYSMEM_", env_file=".env", extra="ignore")
+
+    database_url: str = Field(default="", description="SQLAlchemy URL; empty means var/physmem.db")
+    data_dir: Path = Field(default=Path("var"), description="Folder for the SQLite file and blobs")
+    admin_key: SecretStr | None = Field(default=None, description="Bootstrap admin key secret")
+    max_body_bytes: int = Field(default=1024 * 1024, ge=1024)
+    max_batch: int = Field(default=1000, ge=1, description="Experiences per batch POST")
+    max_import: int = Field(default=5000, ge=1, description="Rules per import call")
+    sqlite_synchronous: Literal["OFF", "NORMAL", "FULL", "EXTRA"] = "NORMAL"
+    sqlite_busy_timeout_ms: int = Field(default=30_000, ge=0)
+    reflection: Literal["induction", "openai"] = "induction"
+    embedder: Literal["hashing", "minilm"] = "hashing"
+    scheduler: bool = Field(default=True, description="Run background consolidation in-process")
+    log_level: str = "INFO"
+
+    def resolved_database_url(self) -> str:
+        if self.database_url:
+            return self.database_url
+        return f"sqlite:///{(self.data_dir / 'physmem.db').as_posix()}"
