@@ -36,17 +36,24 @@ def bootstrap_admin(runtime: Runtime) -> None:
         created = key_operations.bootstrap(session, secret)
     if created:
         # Printed once, at the first start of an empty database; it is stored hashed.
-        print(f"physmem: created the first admin key (shown once): {created}",
-              file=sys.stderr, flush=True)
+        print(
+            f"physmem: created the first admin key (shown once): {created}",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings()
     database = Database(build_engine(settings))
     metrics = Metrics()
-    runtime = Runtime(settings=settings, database=database,
-                      authenticator=Authenticator(database), metrics=metrics,
-                      head_revision=head_revision())
+    runtime = Runtime(
+        settings=settings,
+        database=database,
+        authenticator=Authenticator(database),
+        metrics=metrics,
+        head_revision=head_revision(),
+    )
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -54,11 +61,18 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         yield
         database.dispose()
 
-    app = FastAPI(title="PhysMem", version=__version__, description=DESCRIPTION,
-                  lifespan=lifespan)
+    app = FastAPI(title="PhysMem", version=__version__, description=DESCRIPTION, lifespan=lifespan)
     app.state.runtime = runtime
-    for router in (health.router, spaces.router, experiences.router, rules.hypotheses,
-                   rules.principles, memory.router, transfer.router, keys.router):
+    for router in (
+        health.router,
+        spaces.router,
+        experiences.router,
+        rules.hypotheses,
+        rules.principles,
+        memory.router,
+        transfer.router,
+        keys.router,
+    ):
         app.include_router(router)
     handlers.install(app)
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)

@@ -27,17 +27,33 @@ class Permission(StrEnum):
 
 
 _ROBOT: Final = frozenset(
-    {Permission.SPACE_READ, Permission.EXPERIENCE_WRITE, Permission.EPISODE_END,
-     Permission.CONTEXT_READ}
+    {
+        Permission.SPACE_READ,
+        Permission.EXPERIENCE_WRITE,
+        Permission.EPISODE_END,
+        Permission.CONTEXT_READ,
+    }
 )
 _PLANNER: Final = frozenset(
-    {Permission.SPACE_READ, Permission.CONTEXT_READ, Permission.RULE_READ,
-     Permission.EXPERIENCE_READ, Permission.STATS_READ}
+    {
+        Permission.SPACE_READ,
+        Permission.CONTEXT_READ,
+        Permission.RULE_READ,
+        Permission.EXPERIENCE_READ,
+        Permission.STATS_READ,
+    }
 )
-_OPERATOR: Final = _ROBOT | _PLANNER | {
-    Permission.SPACE_CONFIGURE, Permission.RULE_WRITE, Permission.CONSOLIDATE,
-    Permission.TRANSFER, Permission.METRICS_READ,
-}
+_OPERATOR: Final = (
+    _ROBOT
+    | _PLANNER
+    | {
+        Permission.SPACE_CONFIGURE,
+        Permission.RULE_WRITE,
+        Permission.CONSOLIDATE,
+        Permission.TRANSFER,
+        Permission.METRICS_READ,
+    }
+)
 _ADMIN: Final = _OPERATOR | {Permission.SPACE_ADMIN, Permission.KEYS_ADMIN}
 
 ROLE_PERMISSIONS: Final[dict[str, frozenset[Permission]]] = {

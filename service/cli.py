@@ -36,8 +36,13 @@ def serve(args: argparse.Namespace, settings: Settings) -> int:
     engine = build_engine(settings)
     upgrade(engine)
     engine.dispose()
-    uvicorn.run(create_app(settings), host=args.host, port=args.port,
-                log_level=settings.log_level.lower(), access_log=False)
+    uvicorn.run(
+        create_app(settings),
+        host=args.host,
+        port=args.port,
+        log_level=settings.log_level.lower(),
+        access_log=False,
+    )
     return 0
 
 
@@ -122,7 +127,8 @@ def parser() -> argparse.ArgumentParser:
     mig.add_argument("revision", nargs="?", default="head")
     mig.set_defaults(handler=migrate)
     commands.add_parser("openapi", help="print the OpenAPI document as YAML").set_defaults(
-        handler=openapi)
+        handler=openapi
+    )
     con = commands.add_parser("consolidate", help="run one consolidation cycle")
     con.add_argument("space")
     con.set_defaults(handler=consolidate)

@@ -92,8 +92,10 @@ def _validate_condition(node: dict[str, Any], path: str) -> None:
         raise PredicateError(f"{path}.key", "expected a non-empty string")
     op = node.get("op")
     if op not in OPERATORS:
-        raise PredicateError(f"{path}.op", f"unknown operator {op!r}; expected one of "
-                             + ", ".join(sorted(OPERATORS)))
+        raise PredicateError(
+            f"{path}.op",
+            f"unknown operator {op!r}; expected one of " + ", ".join(sorted(OPERATORS)),
+        )
     if op in _UNARY:
         if node.get("value") is not None:
             raise PredicateError(f"{path}.value", f"'{op}' takes no value")

@@ -23,14 +23,24 @@ REPLAYED = "Idempotent-Replayed"
 
 
 @router.post(
-    "/experiences", status_code=status.HTTP_201_CREATED, operation_id="recordExperiences",
-    responses={**errors(403, 404, 409, 413),
-               200: {"description": "Every experience was a retry: the first answers again",
-                     "model": RecordResult | RecordBatchResult}},
+    "/experiences",
+    status_code=status.HTTP_201_CREATED,
+    operation_id="recordExperiences",
+    responses={
+        **errors(403, 404, 409, 413),
+        200: {
+            "description": "Every experience was a retry: the first answers again",
+            "model": RecordResult | RecordBatchResult,
+        },
+    },
 )
 def record_experiences(
-    space: str, body: Annotated[ExperiencePost, Body()], db: SessionDep, who: PrincipalDep,
-    state: RuntimeDep, response: Response,
+    space: str,
+    body: Annotated[ExperiencePost, Body()],
+    db: SessionDep,
+    who: PrincipalDep,
+    state: RuntimeDep,
+    response: Response,
 ) -> RecordResult | RecordBatchResult:
     """Store one experience, or a batch as `{"experiences": [...]}`; answers rho and surprise."""
     batch = isinstance(body, ExperienceBatch)
@@ -47,23 +57,34 @@ def record_experiences(
 
 @router.get("/experiences", operation_id="listExperiences", responses=errors(403, 404))
 def list_experiences(
-    space: str, db: SessionDep, who: PrincipalDep,
+    space: str,
+    db: SessionDep,
+    who: PrincipalDep,
     episode: Annotated[str | None, Query(max_length=100)] = None,
     action_type: Annotated[str | None, Query(max_length=100)] = None,
-    success: bool | None = None, folded: bool | None = None,
-    cursor: Cursor = None, limit: Limit = 100,
+    success: bool | None = None,
+    folded: bool | None = None,
+    cursor: Cursor = None,
+    limit: Limit = 100,
 ) -> Page[ExperienceRead]:
-    where = ExperienceFilter(episode=episode, action_type=action_type, success=success,
-                             folded=folded)
+    where = ExperienceFilter(
+        episode=episode, action_type=action_type, success=success, folded=folded
+    )
     return experiences.page(db, who, space, where, cursor, limit)
 
 
 @router.post(
-    "/episodes/{episode}/end", operation_id="endEpisode", responses=errors(403, 404, 409),
+    "/episodes/{episode}/end",
+    operation_id="endEpisode",
+    responses=errors(403, 404, 409),
 )
 def end_episode(
-    space: str, episode: Annotated[str, Path(max_length=100, pattern=r"^[A-Za-z0-9._:-]+$")],
-    body: EpisodeEnd, db: SessionDep, who: PrincipalDep, response: Response,
+    space: str,
+    episode: Annotated[str, Path(max_length=100, pattern=r"^[A-Za-z0-9._:-]+$")],
+    body: EpisodeEnd,
+    db: SessionDep,
+    who: PrincipalDep,
+    response: Response,
 ) -> EpisodeEndResult:
     """Tick the space's episode clock: decay, collection, and whether consolidation is due.
     Ending an episode again answers what the first end did."""

@@ -26,12 +26,13 @@ def _integrity(request: Request, error: Exception) -> JSONResponse:
 
 def _operational(request: Request, error: Exception) -> JSONResponse:
     log.warning("database unavailable on %s %s: %s", request.method, request.url.path, error)
-    return JSONResponse({"detail": "the database is unavailable; retry shortly"}, 503,
-                        headers={"Retry-After": "1"})
+    return JSONResponse(
+        {"detail": "the database is unavailable; retry shortly"}, 503, headers={"Retry-After": "1"}
+    )
 
 
 def _unexpected(request: Request, error: Exception) -> JSONResponse:
-    log.exception("unhandled error on %s %s", request.method, request.url.path)
+    log.error("unhandled error on %s %s", request.method, request.url.path, exc_info=error)
     return JSONResponse({"detail": "internal error"}, status_code=500)
 
 

@@ -22,8 +22,11 @@ def healthz() -> dict[str, str]:
     return {"status": "ok"}
 
 
-@router.get("/readyz", operation_id="readyz",
-            responses={503: {"description": "Database unreachable or not at the migration head"}})
+@router.get(
+    "/readyz",
+    operation_id="readyz",
+    responses={503: {"description": "Database unreachable or not at the migration head"}},
+)
 def readyz(state: RuntimeDep) -> Any:
     """The database answers and its schema is at the migration head."""
     try:
@@ -34,17 +37,24 @@ def readyz(state: RuntimeDep) -> Any:
         return JSONResponse({"status": "unavailable", "detail": type(error).__name__}, 503)
     if revision != state.head_revision:
         return JSONResponse(
-            {"status": "unavailable", "detail": f"schema at {revision}, head is "
-             f"{state.head_revision}; run `physmem migrate`"}, 503)
+            {
+                "status": "unavailable",
+                "detail": f"schema at {revision}, head is "
+                f"{state.head_revision}; run `physmem migrate`",
+            },
+            503,
+        )
     return {"status": "ready", "revision": revision}
 
 
-@router.get("/metrics", operation_id="metrics", response_class=PlainTextResponse,
-            responses=errors(403))
+@router.get(
+    "/metrics", operation_id="metrics", response_class=PlainTextResponse, responses=errors(403)
+)
 def metrics(state: RuntimeDep, who: PrincipalDep) -> PlainTextResponse:
     """Prometheus text format: requests, latency, experiences, rules per tier."""
     require(who, Permission.METRICS_READ)
     with state.database.unit_of_work(write=False) as session:
         lines = gauges(session)
-    return PlainTextResponse(state.metrics.render(lines),
-                             media_type="text/plain; version=0.0.4; charset=utf-8")
+    return PlainTextResponse(
+        state.metrics.render(lines), media_type="text/plain; version=0.0.4; charset=utf-8"
+    )

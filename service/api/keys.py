@@ -10,21 +10,27 @@ from service.schemas.key import KeyCreate, KeyCreated, KeyRead
 router = APIRouter(prefix="/v1/keys", tags=["keys"])
 
 
-@router.post("", status_code=status.HTTP_201_CREATED, operation_id="createKey",
-             responses=errors(403))
+@router.post(
+    "", status_code=status.HTTP_201_CREATED, operation_id="createKey", responses=errors(403)
+)
 def create_key(body: KeyCreate, db: SessionDep, who: PrincipalDep) -> KeyCreated:
     """A new key; the secret is in this answer only and is stored hashed."""
     return keys.create(db, who, body)
 
 
 @router.get("", operation_id="listKeys", responses=errors(403))
-def list_keys(db: SessionDep, who: PrincipalDep, cursor: Cursor = None,
-              limit: Limit = 100) -> Page[KeyRead]:
+def list_keys(
+    db: SessionDep, who: PrincipalDep, cursor: Cursor = None, limit: Limit = 100
+) -> Page[KeyRead]:
     return keys.page(db, who, cursor, limit)
 
 
-@router.delete("/{key_id}", status_code=status.HTTP_204_NO_CONTENT, operation_id="revokeKey",
-               responses=errors(403, 404))
+@router.delete(
+    "/{key_id}",
+    status_code=status.HTTP_204_NO_CONTENT,
+    operation_id="revokeKey",
+    responses=errors(403, 404),
+)
 def revoke_key(key_id: str, db: SessionDep, who: PrincipalDep, state: RuntimeDep) -> None:
     keys.revoke(db, who, key_id)
     state.authenticator.forget()

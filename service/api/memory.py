@@ -17,20 +17,24 @@ router = APIRouter(prefix="/v1/spaces/{space}", tags=["memory"])
 
 @router.get("/context", operation_id="getContext", responses=errors(403, 404))
 def get_context(
-    space: str, db: SessionDep, who: PrincipalDep,
+    space: str,
+    db: SessionDep,
+    who: PrincipalDep,
     k: Annotated[int | None, Query(ge=0, le=50, description="Principles to serve")] = None,
     action_type: Annotated[str | None, Query(max_length=100)] = None,
     q: Annotated[str | None, Query(max_length=2000, description="Text to rank by")] = None,
-    state: Annotated[str | None, Query(max_length=20000,
-                                       description="The symbolic state as JSON")] = None,
+    state: Annotated[
+        str | None, Query(max_length=20000, description="The symbolic state as JSON")
+    ] = None,
 ) -> ContextRead:
     """The rules that apply to this action and state, ranked, and the prompt block."""
     return context.build(db, who, space, k, action_type, q, state)
 
 
 @router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404))
-def consolidate_space(space: str, db: SessionDep, who: PrincipalDep,
-                      state: RuntimeDep) -> ConsolidationReportRead:
+def consolidate_space(
+    space: str, db: SessionDep, who: PrincipalDep, state: RuntimeDep
+) -> ConsolidationReportRead:
     """Run one consolidation cycle now and answer its report."""
     report = consolidation.consolidate(db, who, space)
     state.metrics.consolidations.inc(space=space, trigger="manual")

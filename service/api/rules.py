@@ -1,6 +1,5 @@
 """Hypotheses and principles share one set of routes, built once per tier."""
 
-
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query, Response, status
@@ -13,56 +12,83 @@ from service.schemas.rule import RuleChangeRead, RuleCreate, RuleRead, RuleUpdat
 ActionFilter = Annotated[str | None, Query(max_length=100)]
 
 
-def tier_router(tier: Literal["hypothesis", "principle"], plural: str,
-                statuses: tuple[str, ...]) -> APIRouter:
+def tier_router(
+    tier: Literal["hypothesis", "principle"], plural: str, statuses: tuple[str, ...]
+) -> APIRouter:
     router = APIRouter(prefix="/v1/spaces/{space}/" + plural, tags=[plural])
     noun = plural[:-1].capitalize() if tier == "principle" else "Hypothesis"
     many = plural.capitalize()
     Status = Literal[statuses]  # type: ignore[valid-type]  # noqa: N806  (resolved at runtime)
 
     @router.get("", operation_id=f"list{many}", responses=errors(403, 404))
-    def list_rules(space: str, db: SessionDep, who: PrincipalDep,
-                   status: Status | None = None,  # type: ignore[valid-type]
-                   action_type: ActionFilter = None, cursor: Cursor = None,
-                   limit: Limit = 100) -> Page[RuleRead]:
+    def list_rules(
+        space: str,
+        db: SessionDep,
+        who: PrincipalDep,
+        status: Status | None = None,
+        action_type: ActionFilter = None,
+        cursor: Cursor = None,
+        limit: Limit = 100,
+    ) -> Page[RuleRead]:
         return rules.page(db, who, space, tier, status, action_type, cursor, limit)
 
-    @router.post("", status_code=status.HTTP_201_CREATED, operation_id=f"create{noun}",
-                 responses=errors(403, 404, 409))
-    def create_rule(space: str, body: RuleCreate, db: SessionDep, who: PrincipalDep,
-                    response: Response) -> RuleRead:
+    @router.post(
+        "",
+        status_code=status.HTTP_201_CREATED,
+        operation_id=f"create{noun}",
+        responses=errors(403, 404, 409),
+    )
+    def create_rule(
+        space: str, body: RuleCreate, db: SessionDep, who: PrincipalDep, response: Response
+    ) -> RuleRead:
         rule = rules.create(db, who, space, tier, body)
         response.headers["ETag"] = rules.etag(rule)
         return rules.read(rule)
 
     @router.get("/{rule_id}", operation_id=f"get{noun}", responses=errors(403, 404))
-    def get_rule(space: str, rule_id: str, db: SessionDep, who: PrincipalDep,
-                 response: Response) -> RuleRead:
+    def get_rule(
+        space: str, rule_id: str, db: SessionDep, who: PrincipalDep, response: Response
+    ) -> RuleRead:
         rule = rules.get(db, who, space, tier, rule_id)
         response.headers["ETag"] = rules.etag(rule)
         return rules.read(rule)
 
-    @router.patch("/{rule_id}", operation_id=f"update{noun}",
-                  responses=errors(403, 404, 409, 412))
-    def update_rule(space: str, rule_id: str, body: RuleUpdate, db: SessionDep,
-                    who: PrincipalDep, response: Response,
-                    if_match: IfMatch = None) -> RuleRead:
+    @router.patch("/{rule_id}", operation_id=f"update{noun}", responses=errors(403, 404, 409, 412))
+    def update_rule(
+        space: str,
+        rule_id: str,
+        body: RuleUpdate,
+        db: SessionDep,
+        who: PrincipalDep,
+        response: Response,
+        if_match: IfMatch = None,
+    ) -> RuleRead:
         """Change fields, or move the rule: a hypothesis to `promoted` becomes a principle, a
         principle to `testing` goes back to working memory, `retired` stops serving it."""
         rule = rules.update(db, who, space, tier, rule_id, body, if_match)
         response.headers["ETag"] = rules.etag(rule)
         return rules.read(rule)
 
-    @router.delete("/{rule_id}", status_code=status.HTTP_204_NO_CONTENT,
-                   operation_id=f"delete{noun}", responses=errors(403, 404, 412))
-    def delete_rule(space: str, rule_id: str, db: SessionDep, who: PrincipalDep,
-                    if_match: IfMatch = None) -> None:
+    @router.delete(
+        "/{rule_id}",
+        status_code=status.HTTP_204_NO_CONTENT,
+        operation_id=f"delete{noun}",
+        responses=errors(403, 404, 412),
+    )
+    def delete_rule(
+        space: str, rule_id: str, db: SessionDep, who: PrincipalDep, if_match: IfMatch = None
+    ) -> None:
         rules.delete(db, who, space, tier, rule_id, if_match)
 
-    @router.get("/{rule_id}/history", operation_id=f"get{noun}History",
-                responses=errors(403, 404))
-    def rule_history(space: str, rule_id: str, db: SessionDep, who: PrincipalDep,
-                     cursor: Cursor = None, limit: Limit = 100) -> Page[RuleChangeRead]:
+    @router.get("/{rule_id}/history", operation_id=f"get{noun}History", responses=errors(403, 404))
+    def rule_history(
+        space: str,
+        rule_id: str,
+        db: SessionDep,
+        who: PrincipalDep,
+        cursor: Cursor = None,
+        limit: Limit = 100,
+    ) -> Page[RuleChangeRead]:
         """Who changed what and when, with the rule before and after; kept after deletion."""
         return rules.history(db, who, space, rule_id, cursor, limit)
 

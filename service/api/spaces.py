@@ -10,18 +10,21 @@ from service.schemas.space import SpaceCreate, SpaceRead, SpaceUpdate
 router = APIRouter(prefix="/v1/spaces", tags=["spaces"])
 
 
-@router.post("", status_code=status.HTTP_201_CREATED, operation_id="createSpace",
-             responses=errors(403, 409))
-def create_space(body: SpaceCreate, db: SessionDep, who: PrincipalDep,
-                 response: Response) -> SpaceRead:
+@router.post(
+    "", status_code=status.HTTP_201_CREATED, operation_id="createSpace", responses=errors(403, 409)
+)
+def create_space(
+    body: SpaceCreate, db: SessionDep, who: PrincipalDep, response: Response
+) -> SpaceRead:
     space = spaces.create(db, who, body)
     response.headers["ETag"] = spaces.etag(space)
     return spaces.read(space)
 
 
 @router.get("", operation_id="listSpaces", responses=errors(403))
-def list_spaces(db: SessionDep, who: PrincipalDep, cursor: Cursor = None,
-                limit: Limit = 100) -> Page[SpaceRead]:
+def list_spaces(
+    db: SessionDep, who: PrincipalDep, cursor: Cursor = None, limit: Limit = 100
+) -> Page[SpaceRead]:
     return spaces.page(db, who, cursor, limit)
 
 
@@ -33,14 +36,24 @@ def get_space(space: str, db: SessionDep, who: PrincipalDep, response: Response)
 
 
 @router.patch("/{space}", operation_id="updateSpace", responses=errors(403, 404, 412))
-def update_space(space: str, body: SpaceUpdate, db: SessionDep, who: PrincipalDep,
-                 response: Response, if_match: IfMatch = None) -> SpaceRead:
+def update_space(
+    space: str,
+    body: SpaceUpdate,
+    db: SessionDep,
+    who: PrincipalDep,
+    response: Response,
+    if_match: IfMatch = None,
+) -> SpaceRead:
     found = spaces.update(db, who, space, body, if_match)
     response.headers["ETag"] = spaces.etag(found)
     return spaces.read(found)
 
 
-@router.delete("/{space}", status_code=status.HTTP_204_NO_CONTENT, operation_id="deleteSpace",
-               responses=errors(403, 404))
+@router.delete(
+    "/{space}",
+    status_code=status.HTTP_204_NO_CONTENT,
+    operation_id="deleteSpace",
+    responses=errors(403, 404),
+)
 def delete_space(space: str, db: SessionDep, who: PrincipalDep) -> None:
     spaces.delete(db, who, space)

@@ -16,8 +16,9 @@ def export_rules(space: str, db: SessionDep, who: PrincipalDep) -> Transfer:
 
 
 @router.post("/import", operation_id="importRules", responses=errors(403, 404, 413))
-def import_rules(space: str, body: Transfer, db: SessionDep, who: PrincipalDep,
-                 state: RuntimeDep) -> ImportResult:
+def import_rules(
+    space: str, body: Transfer, db: SessionDep, who: PrincipalDep, state: RuntimeDep
+) -> ImportResult:
     """Add rules in bulk; rules the space already has (same type, actions, predicate) are
     skipped, so importing the same file twice adds nothing."""
     return transfer.import_rules(db, who, space, body, state.settings.max_import)

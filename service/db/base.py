@@ -48,7 +48,7 @@ def utcnow() -> datetime:
 
 class Base(DeclarativeBase):
     metadata = MetaData(naming_convention=NAMING_CONVENTION)
-    type_annotation_map = {
+    type_annotation_map = {  # noqa: RUF012  (SQLAlchemy reads it as a plain mapping)
         datetime: UTCDateTime(),
         dict[str, Any]: JSONType,
         list[str]: JSONType,

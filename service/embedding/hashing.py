@@ -22,11 +22,18 @@ DIMENSIONS = 2**12
 def _vectorizer(kind: str) -> HashingVectorizer:
     if kind == "state":
         return HashingVectorizer(
-            n_features=DIMENSIONS, alternate_sign=False, norm="l2",
-            tokenizer=str.split, token_pattern=None, lowercase=False,
+            n_features=DIMENSIONS,
+            alternate_sign=False,
+            norm="l2",
+            tokenizer=str.split,
+            token_pattern=None,
+            lowercase=False,
         )
     return HashingVectorizer(
-        n_features=DIMENSIONS, alternate_sign=False, norm="l2", ngram_range=(1, 2),
+        n_features=DIMENSIONS,
+        alternate_sign=False,
+        norm="l2",
+        ngram_range=(1, 2),
         stop_words="english",
     )
 

@@ -26,9 +26,7 @@ def require(principal: Principal, permission: Permission) -> None:
         raise Forbidden(f"a {principal.role} key may not do this ({permission})")
 
 
-def space_for(
-    session: Session, principal: Principal, name: str, permission: Permission
-) -> Space:
+def space_for(session: Session, principal: Principal, name: str, permission: Permission) -> Space:
     """The space a request acts on, once the key is allowed to act on it."""
     require(principal, permission)
     if not principal.may_touch(name):

@@ -20,8 +20,16 @@ def run_cycle(session: Session, space: Space, trigger: str) -> ConsolidationRepo
     SpaceRepository(session).mark_consolidated(space.id, space.episodes_ended, surprises)
     return ReportRepository(session).add(
         ConsolidationReport(
-            space_id=space.id, trigger=trigger, episode=space.episodes_ended,
-            clusters=0, drafted=0, promoted=0, refuted=0, demoted=0, folded=0, collected=0,
+            space_id=space.id,
+            trigger=trigger,
+            episode=space.episodes_ended,
+            clusters=0,
+            drafted=0,
+            promoted=0,
+            refuted=0,
+            demoted=0,
+            folded=0,
+            collected=0,
             duration_ms=(time.perf_counter() - started) * 1000,
             details={"surprises": surprises},
         )

@@ -44,10 +44,16 @@ def _applies(rule: RuleView, action_type: str | None, state: Mapping[str, Any] |
 
 def _served(rule: Rule, relevance: float) -> ServedRule:
     return ServedRule(
-        id=rule.id, tier=rule.tier, type=rule.type,  # type: ignore[arg-type]
-        statement=rule.statement, actions=list(rule.actions), when=rule.when,
-        expect=rule.expect, confidence=rule.confidence,
-        confidence_tier=confidence_tier(rule.confidence), importance=rule.importance,
+        id=rule.id,
+        tier=rule.tier,
+        type=rule.type,
+        statement=rule.statement,
+        actions=list(rule.actions),
+        when=rule.when,
+        expect=rule.expect,
+        confidence=rule.confidence,
+        confidence_tier=confidence_tier(rule.confidence),
+        importance=rule.importance,
         score=round(score(relevance, rule.confidence, rule.importance, rule.recent), 6),
     )
 
@@ -64,8 +70,15 @@ def _rank(rules: Sequence[Rule], q: str | None, k: int) -> list[ServedRule]:
     return served[:k]
 
 
-def build(session: Session, principal: Principal, space_name: str, k: int | None,
-          action_type: str | None, q: str | None, state_text: str | None) -> ContextRead:
+def build(
+    session: Session,
+    principal: Principal,
+    space_name: str,
+    k: int | None,
+    action_type: str | None,
+    q: str | None,
+    state_text: str | None,
+) -> ContextRead:
     space = space_for(session, principal, space_name, Permission.CONTEXT_READ)
     config = config_of(space)
     state = parse_state(state_text)
@@ -81,5 +94,9 @@ def build(session: Session, principal: Principal, space_name: str, k: int | None
         [Line(p.type, p.statement, p.confidence) for p in top],
         [Line(h.type, h.statement, h.confidence) for h in testing],
     )
-    return ContextRead(principles=top, hypotheses=testing, prompt_block=block,
-                       token_estimate=estimate_tokens(block))
+    return ContextRead(
+        principles=top,
+        hypotheses=testing,
+        prompt_block=block,
+        token_estimate=estimate_tokens(block),
+    )

@@ -17,8 +17,9 @@ from service.repositories.spaces import SpaceRepository
 from service.schemas.episode import EpisodeEnd, EpisodeEndResult
 
 
-def end(session: Session, principal: Principal, space_name: str, label: str,
-        body: EpisodeEnd) -> tuple[EpisodeEndResult, bool]:
+def end(
+    session: Session, principal: Principal, space_name: str, label: str, body: EpisodeEnd
+) -> tuple[EpisodeEndResult, bool]:
     """End an episode once; ending it again answers what the first end did."""
     space = space_for(session, principal, space_name, Permission.EPISODE_END)
     episodes = EpisodeRepository(session)
@@ -30,24 +31,41 @@ def end(session: Session, principal: Principal, space_name: str, label: str,
     count, mean_rho = ExperienceRepository(session).episode_summary(space.id, label)
     decayed = retired = collected = 0
     if config.forgetting:
-        decayed, retired = _decay(session, space, number, config.decay_gamma,
-                                  config.retire_importance)
-        collected = collect_episodic(session, space, number, config.n_max,
-                                     config.folded_ttl_episodes)
+        decayed, retired = _decay(
+            session, space, number, config.decay_gamma, config.retire_importance
+        )
+        collected = collect_episodic(
+            session, space, number, config.n_max, config.folded_ttl_episodes
+        )
     outcome = EpisodeEndResult(
-        episode=label, number=number, experiences=count, mean_rho=mean_rho,
-        decayed=decayed, retired=retired, collected=collected,
+        episode=label,
+        number=number,
+        experiences=count,
+        mean_rho=mean_rho,
+        decayed=decayed,
+        retired=retired,
+        collected=collected,
         consolidation_due=number - space.last_consolidated_episode
         >= config.consolidation_interval_episodes,
     )
-    episodes.add(Episode(space_id=space.id, label=label, number=number, success=body.success,
-                         score=body.score, experiences=count, mean_rho=mean_rho,
-                         result=outcome.model_dump(mode="json")))
+    episodes.add(
+        Episode(
+            space_id=space.id,
+            label=label,
+            number=number,
+            success=body.success,
+            score=body.score,
+            experiences=count,
+            mean_rho=mean_rho,
+            result=outcome.model_dump(mode="json"),
+        )
+    )
     return outcome, True
 
 
-def _decay(session: Session, space: Space, number: int, gamma: float,
-           floor: float) -> tuple[int, int]:
+def _decay(
+    session: Session, space: Space, number: int, gamma: float, floor: float
+) -> tuple[int, int]:
     rows = session.execute(
         select(Rule.id, Rule.importance, Rule.pinned, Rule.reinforced_episode).where(
             Rule.space_id == space.id, Rule.tier == "principle", Rule.status == "active"
@@ -74,12 +92,13 @@ def _decay(session: Session, space: Space, number: int, gamma: float,
     return len(changes), len(retiring)
 
 
-def collect_episodic(session: Session, space: Space, number: int, n_max: int,
-                     ttl: int) -> int:
+def collect_episodic(session: Session, space: Space, number: int, n_max: int, ttl: int) -> int:
     experiences = ExperienceRepository(session)
     total, _ = experiences.counts(space.id)
     if total <= n_max:
         return 0
-    candidates = [Stored(c.id, c.folded, c.success, c.recorded_episode)
-                  for c in experiences.collection_candidates(space.id)]
+    candidates = [
+        Stored(c.id, c.folded, c.success, c.recorded_episode)
+        for c in experiences.collection_candidates(space.id)
+    ]
     return experiences.delete_ids(collect(candidates, n_max, ttl, number))

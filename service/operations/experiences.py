@@ -28,19 +28,33 @@ ATTEMPTS = 3
 
 def read(row: Experience) -> ExperienceRead:
     return ExperienceRead(
-        id=row.id, client_id=row.client_id, episode=row.episode, step=row.step,
-        action=row.action, outcome=row.outcome, context=row.context,
-        symbolic_state=row.symbolic_state, observation=row.observation,
+        id=row.id,
+        client_id=row.client_id,
+        episode=row.episode,
+        step=row.step,
+        action=row.action,
+        outcome=row.outcome,
+        context=row.context,
+        symbolic_state=row.symbolic_state,
+        observation=row.observation,
         applied_principles=list(row.applied.get("principles", [])),
         applied_hypotheses=list(row.applied.get("hypotheses", [])),
-        rho=row.rho, surprise=row.surprise, folded=row.folded, folded_into=row.folded_into,
+        rho=row.rho,
+        surprise=row.surprise,
+        folded=row.folded,
+        folded_into=row.folded_into,
         created_at=row.created_at,
     )
 
 
 def result(row: Experience) -> RecordResult:
-    return RecordResult(id=row.id, client_id=row.client_id, rho=row.rho, surprise=row.surprise,
-                        active_rules=list(row.active_rules))
+    return RecordResult(
+        id=row.id,
+        client_id=row.client_id,
+        rho=row.rho,
+        surprise=row.surprise,
+        active_rules=list(row.active_rules),
+    )
 
 
 @dataclass
@@ -66,8 +80,13 @@ class Recorded:
     created: int
 
 
-def record(session: Session, principal: Principal, space_name: str,
-           items: Sequence[ExperienceCreate], max_batch: int) -> Recorded:
+def record(
+    session: Session,
+    principal: Principal,
+    space_name: str,
+    items: Sequence[ExperienceCreate],
+    max_batch: int,
+) -> Recorded:
     if len(items) > max_batch:
         raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
     space = space_for(session, principal, space_name, Permission.EXPERIENCE_WRITE)
@@ -95,8 +114,10 @@ def _record(session: Session, space: Space, items: Sequence[ExperienceCreate]) -
         prior = known.get(item.client_id) if item.client_id else None
         if prior is not None:
             if prior.body_hash != body_hash:
-                raise Conflict(f"experiences[{index}]: client_id {item.client_id!r} was first "
-                               "recorded with a different body")
+                raise Conflict(
+                    f"experiences[{index}]: client_id {item.client_id!r} was first "
+                    "recorded with a different body"
+                )
             answer.append(prior)
             continue
         if rules is None:
@@ -106,18 +127,28 @@ def _record(session: Session, space: Space, items: Sequence[ExperienceCreate]) -
         applied = [rules.by_id[i] for i in applied_ids if i in rules.by_id] if applied_ids else None
         echo = resonance(observed, active_rules(observed, applied, rules.served))
         row = Experience(
-            space_id=space.id, client_id=item.client_id, body_hash=body_hash,
-            episode=item.episode, step=item.step, recorded_episode=space.episodes_ended,
-            action_type=item.action.type, action=item.action.model_dump(mode="json"),
-            success=item.outcome.success, reward=item.outcome.reward,
-            fail_tag=item.outcome.fail_tag, error_code=item.outcome.error_code,
-            outcome=item.outcome.model_dump(mode="json"), context=item.context,
-            symbolic_state=item.symbolic_state, observation=item.observation,
-            applied={"principles": item.applied_principles,
-                     "hypotheses": item.applied_hypotheses},
-            active_rules=list(echo.active), rho=echo.rho,
+            space_id=space.id,
+            client_id=item.client_id,
+            body_hash=body_hash,
+            episode=item.episode,
+            step=item.step,
+            recorded_episode=space.episodes_ended,
+            action_type=item.action.type,
+            action=item.action.model_dump(mode="json"),
+            success=item.outcome.success,
+            reward=item.outcome.reward,
+            fail_tag=item.outcome.fail_tag,
+            error_code=item.outcome.error_code,
+            outcome=item.outcome.model_dump(mode="json"),
+            context=item.context,
+            symbolic_state=item.symbolic_state,
+            observation=item.observation,
+            applied={"principles": item.applied_principles, "hypotheses": item.applied_hypotheses},
+            active_rules=list(echo.active),
+            rho=echo.rho,
             # Without the resonance filter every experience is news to consolidation.
-            surprise=echo.surprise or not config.resonance, folded=False,
+            surprise=echo.surprise or not config.resonance,
+            folded=False,
         )
         rows.append(row)
         answer.append(row)
@@ -143,14 +174,19 @@ def _reinforce(session: Session, space: Space, rows: Sequence[Experience]) -> No
     session.execute(
         update(Rule)
         .where(Rule.space_id == space.id, Rule.id.in_(reinforced), Rule.tier == "principle")
-        .values(reinforced_episode=space.episodes_ended + 1,
-                reinforcements=Rule.reinforcements + 1)
+        .values(reinforced_episode=space.episodes_ended + 1, reinforcements=Rule.reinforcements + 1)
         .execution_options(synchronize_session=False)
     )
 
 
-def page(session: Session, principal: Principal, space_name: str, where: ExperienceFilter,
-         cursor: str | None, limit: int) -> Page[ExperienceRead]:
+def page(
+    session: Session,
+    principal: Principal,
+    space_name: str,
+    where: ExperienceFilter,
+    cursor: str | None,
+    limit: int,
+) -> Page[ExperienceRead]:
     space = space_for(session, principal, space_name, Permission.EXPERIENCE_READ)
     rows = ExperienceRepository(session).page(space.id, where, int_cursor(cursor), limit + 1)
     more = len(rows) > limit

@@ -22,13 +22,24 @@ BOOTSTRAP_NAME = "bootstrap"
 
 def read(key: ApiKey) -> KeyRead:
     return KeyRead(
-        id=key.id, prefix=key.prefix, name=key.name, role=key.role,  # type: ignore[arg-type]
-        spaces=key.spaces, created_by=key.created_by, created_at=key.created_at,
+        id=key.id,
+        prefix=key.prefix,
+        name=key.name,
+        role=key.role,
+        spaces=key.spaces,
+        created_by=key.created_by,
+        created_at=key.created_at,
     )
 
 
-def _insert(session: Session, secret: str, role: str, spaces: list[str] | None,
-            name: str, created_by: str | None) -> ApiKey:
+def _insert(
+    session: Session,
+    secret: str,
+    role: str,
+    spaces: list[str] | None,
+    name: str,
+    created_by: str | None,
+) -> ApiKey:
     return KeyRepository(session).add(
         ApiKey(
             id="key_" + secrets.token_hex(6),
@@ -51,16 +62,20 @@ def create(session: Session, principal: Principal | None, body: KeyCreate) -> Ke
         ):
             raise Forbidden("a key scoped to some spaces can only grant those spaces")
     secret = new_secret()
-    key = _insert(session, secret, body.role, body.spaces, body.name,
-                  principal.key_id if principal else None)
+    key = _insert(
+        session, secret, body.role, body.spaces, body.name, principal.key_id if principal else None
+    )
     return KeyCreated(**read(key).model_dump(), key=secret)
 
 
 def page(session: Session, principal: Principal, cursor: str | None, limit: int) -> Page[KeyRead]:
     require(principal, Permission.KEYS_ADMIN)
     rows = KeyRepository(session).page(str_cursor(cursor), limit + 1)
-    visible = [k for k in rows if principal.spaces is None
-               or (k.spaces is not None and set(k.spaces) <= principal.spaces)]
+    visible = [
+        k
+        for k in rows
+        if principal.spaces is None or (k.spaces is not None and set(k.spaces) <= principal.spaces)
+    ]
     more = len(rows) > limit
     rows = rows[:limit]
     return Page[KeyRead](
@@ -75,8 +90,10 @@ def revoke(session: Session, principal: Principal | None, key_id: str) -> None:
     key = KeyRepository(session).get(key_id)
     if key is None or key.revoked_at is not None:
         raise NotFound(f"no key {key_id!r}")
-    if principal is not None and principal.spaces is not None and (
-        key.spaces is None or not set(key.spaces) <= principal.spaces
+    if (
+        principal is not None
+        and principal.spaces is not None
+        and (key.spaces is None or not set(key.spaces) <= principal.spaces)
     ):
         raise Forbidden("this key may not revoke a key with a wider scope")
     key.revoked_at = utcnow()

@@ -28,16 +28,29 @@ from service.repositories.rules import RuleHistoryRepository, RuleRepository
 from service.schemas.common import Page
 from service.schemas.rule import RuleChangeRead, RuleCreate, RuleRead, RuleUpdate
 
-TIER_STATUSES = {"hypothesis": {"testing", "promoted", "refuted"}, "principle": {"active", "retired"}}
+TIER_STATUSES = {
+    "hypothesis": {"testing", "promoted", "refuted"},
+    "principle": {"active", "retired"},
+}
 DEFAULT_STATUS = {"hypothesis": "testing", "principle": "active"}
 DEFAULT_CONFIDENCE = {"hypothesis": 0.5, "principle": 0.8}
 
 
-def fingerprint(type_: str, actions: list[str], when: dict[str, Any], expect: str | None,
-                arms: list[dict[str, Any]]) -> str:
+def fingerprint(
+    type_: str,
+    actions: list[str],
+    when: dict[str, Any],
+    expect: str | None,
+    arms: list[dict[str, Any]],
+) -> str:
     text = json.dumps(
-        [type_, sorted(set(actions)), canonical(when), expect,
-         sorted(canonical(a.get("when")) + str(a.get("expect")) for a in arms)],
+        [
+            type_,
+            sorted(set(actions)),
+            canonical(when),
+            expect,
+            sorted(canonical(a.get("when")) + str(a.get("expect")) for a in arms),
+        ],
         separators=(",", ":"),
     )
     return hashlib.sha256(text.encode()).hexdigest()
@@ -46,25 +59,43 @@ def fingerprint(type_: str, actions: list[str], when: dict[str, Any], expect: st
 def read(rule: Rule) -> RuleRead:
     total = rule.support + rule.contradict
     return RuleRead(
-        id=rule.id, tier=rule.tier, type=rule.type,  # type: ignore[arg-type]
-        statement=rule.statement, trigger_conditions=rule.trigger_conditions,
-        evidence=rule.evidence, actions=list(rule.actions), when=rule.when,
-        expect=rule.expect, arms=list(rule.arms),  # type: ignore[arg-type]
-        confidence=rule.confidence, confidence_tier=confidence_tier(rule.confidence),
-        importance=rule.importance, status=rule.status, pinned=rule.pinned,
-        support=rule.support, contradict=rule.contradict,
+        id=rule.id,
+        tier=rule.tier,
+        type=rule.type,
+        statement=rule.statement,
+        trigger_conditions=rule.trigger_conditions,
+        evidence=rule.evidence,
+        actions=list(rule.actions),
+        when=rule.when,
+        expect=rule.expect,
+        arms=list(rule.arms),
+        confidence=rule.confidence,
+        confidence_tier=confidence_tier(rule.confidence),
+        importance=rule.importance,
+        status=rule.status,
+        pinned=rule.pinned,
+        support=rule.support,
+        contradict=rule.contradict,
         accuracy=rule.support / total if total else None,
         recent_resonance=recent_resonance(rule.recent) if rule.recent else None,
-        evidence_ids=list(rule.evidence_ids)[-50:], source=rule.source, version=rule.version,
-        created_at=rule.created_at, updated_at=rule.updated_at,
+        evidence_ids=list(rule.evidence_ids)[-50:],
+        source=rule.source,
+        version=rule.version,
+        created_at=rule.created_at,
+        updated_at=rule.updated_at,
     )
 
 
 def view(rule: Rule) -> RuleView:
     """The loop's plain picture of a stored rule."""
     return RuleView(
-        id=rule.id, tier=rule.tier, type=rule.type, actions=frozenset(rule.actions),
-        when=matcher_for(rule.when), expect=rule.expect, confidence=rule.confidence,
+        id=rule.id,
+        tier=rule.tier,
+        type=rule.type,
+        actions=frozenset(rule.actions),
+        when=matcher_for(rule.when),
+        expect=rule.expect,
+        confidence=rule.confidence,
         importance=rule.importance,
         arms=tuple(Arm(matcher_for(a.get("when")), str(a["expect"])) for a in rule.arms),
         recent=tuple(bool(x) for x in rule.recent),
@@ -79,12 +110,25 @@ def etag(rule: Rule) -> str:
     return f'"{rule.id}.{rule.version}"'
 
 
-def record_change(session: Session, rule: Rule, change: str, key_id: str | None,
-                  before: dict[str, Any] | None, at: datetime | None = None) -> None:
+def record_change(
+    session: Session,
+    rule: Rule,
+    change: str,
+    key_id: str | None,
+    before: dict[str, Any] | None,
+    at: datetime | None = None,
+) -> None:
     after = None if change == "delete" else snapshot(rule)
     RuleHistoryRepository(session).add(
-        RuleChange(space_id=rule.space_id, rule_id=rule.id, change=change, key_id=key_id,
-                   before=before, after=after, at=at or utcnow())
+        RuleChange(
+            space_id=rule.space_id,
+            rule_id=rule.id,
+            change=change,
+            key_id=key_id,
+            before=before,
+            after=after,
+            at=at or utcnow(),
+        )
     )
 
 
@@ -96,23 +140,41 @@ def row_values(space: Space, tier: str, body: RuleCreate, source: str) -> dict[s
     arms = [a.model_dump(mode="json") for a in body.arms]
     now = utcnow()
     return {
-        "id": new_rule_id(), "space_id": space.id, "tier": tier, "status": status,
-        "pinned": body.pinned, "type": body.type, "statement": body.statement,
-        "trigger_conditions": body.trigger_conditions, "evidence": body.evidence,
-        "actions": list(body.actions), "when": body.when, "expect": body.expect, "arms": arms,
+        "id": new_rule_id(),
+        "space_id": space.id,
+        "tier": tier,
+        "status": status,
+        "pinned": body.pinned,
+        "type": body.type,
+        "statement": body.statement,
+        "trigger_conditions": body.trigger_conditions,
+        "evidence": body.evidence,
+        "actions": list(body.actions),
+        "when": body.when,
+        "expect": body.expect,
+        "arms": arms,
         "fingerprint": fingerprint(body.type, body.actions, body.when, body.expect, arms),
-        "confidence": body.confidence if body.confidence is not None
-        else DEFAULT_CONFIDENCE[tier],
-        "importance": body.importance, "support": body.support, "contradict": body.contradict,
-        "evidence_ids": [], "recent": [], "source": source, "attributed_through": 0,
-        "created_episode": space.episodes_ended, "reinforced_episode": space.episodes_ended,
-        "reinforcements": 0, "promoted_episode": None, "version": 1,
-        "created_at": now, "updated_at": now,
+        "confidence": body.confidence if body.confidence is not None else DEFAULT_CONFIDENCE[tier],
+        "importance": body.importance,
+        "support": body.support,
+        "contradict": body.contradict,
+        "evidence_ids": [],
+        "recent": [],
+        "source": source,
+        "attributed_through": 0,
+        "created_episode": space.episodes_ended,
+        "reinforced_episode": space.episodes_ended,
+        "reinforcements": 0,
+        "promoted_episode": None,
+        "version": 1,
+        "created_at": now,
+        "updated_at": now,
     }
 
 
-def create(session: Session, principal: Principal, space_name: str, tier: str,
-           body: RuleCreate) -> Rule:
+def create(
+    session: Session, principal: Principal, space_name: str, tier: str, body: RuleCreate
+) -> Rule:
     space = space_for(session, principal, space_name, Permission.RULE_WRITE)
     values = row_values(space, tier, body, "operator")
     repository = RuleRepository(session)
@@ -132,9 +194,16 @@ def get(session: Session, principal: Principal, space_name: str, tier: str, rule
     return rule
 
 
-def page(session: Session, principal: Principal, space_name: str, tier: str,
-         status: str | None, action_type: str | None, cursor: str | None,
-         limit: int) -> Page[RuleRead]:
+def page(
+    session: Session,
+    principal: Principal,
+    space_name: str,
+    tier: str,
+    status: str | None,
+    action_type: str | None,
+    cursor: str | None,
+    limit: int,
+) -> Page[RuleRead]:
     space = space_for(session, principal, space_name, Permission.RULE_READ)
     raw = decode_cursor(cursor)
     after: tuple[datetime, str] | None = None
@@ -149,11 +218,16 @@ def page(session: Session, principal: Principal, space_name: str, tier: str,
     last = rows[-1] if rows else None
     return Page[RuleRead](
         items=[read(r) for r in rows],
-        next_cursor=encode_cursor([last.created_at.isoformat(), last.id]) if more and last else None,
+        next_cursor=encode_cursor([last.created_at.isoformat(), last.id])
+        if more and last
+        else None,
     )
 
 
-MOVES = {"hypothesis": {"testing", "refuted", "promoted"}, "principle": {"active", "retired", "testing"}}
+MOVES = {
+    "hypothesis": {"testing", "refuted", "promoted"},
+    "principle": {"active", "retired", "testing"},
+}
 
 
 def _move(rule: Rule, status: str, episode: int) -> str:
@@ -170,8 +244,15 @@ def _move(rule: Rule, status: str, episode: int) -> str:
     return {"retired": "retire", "refuted": "refute"}.get(status, "update")
 
 
-def update(session: Session, principal: Principal, space_name: str, tier: str, rule_id: str,
-           body: RuleUpdate, if_match: str | None) -> Rule:
+def update(
+    session: Session,
+    principal: Principal,
+    space_name: str,
+    tier: str,
+    rule_id: str,
+    body: RuleUpdate,
+    if_match: str | None,
+) -> Rule:
     space = space_for(session, principal, space_name, Permission.RULE_WRITE)
     repository = RuleRepository(session)
     rule = repository.get(space.id, rule_id, lock=True)
@@ -199,8 +280,14 @@ def update(session: Session, principal: Principal, space_name: str, tier: str, r
     return rule
 
 
-def delete(session: Session, principal: Principal, space_name: str, tier: str, rule_id: str,
-           if_match: str | None) -> None:
+def delete(
+    session: Session,
+    principal: Principal,
+    space_name: str,
+    tier: str,
+    rule_id: str,
+    if_match: str | None,
+) -> None:
     space = space_for(session, principal, space_name, Permission.RULE_WRITE)
     repository = RuleRepository(session)
     rule = repository.get(space.id, rule_id, lock=True)
@@ -211,8 +298,14 @@ def delete(session: Session, principal: Principal, space_name: str, tier: str, r
     repository.delete(rule)
 
 
-def history(session: Session, principal: Principal, space_name: str, rule_id: str,
-            cursor: str | None, limit: int) -> Page[RuleChangeRead]:
+def history(
+    session: Session,
+    principal: Principal,
+    space_name: str,
+    rule_id: str,
+    cursor: str | None,
+    limit: int,
+) -> Page[RuleChangeRead]:
     space = space_for(session, principal, space_name, Permission.RULE_READ)
     repository = RuleHistoryRepository(session)
     after = int_cursor(cursor)

@@ -57,9 +57,7 @@ def create(session: Session, principal: Principal, body: SpaceCreate) -> Space:
     )
 
 
-def page(
-    session: Session, principal: Principal, cursor: str | None, limit: int
-) -> Page[SpaceRead]:
+def page(session: Session, principal: Principal, cursor: str | None, limit: int) -> Page[SpaceRead]:
     require(principal, Permission.SPACE_READ)
     after = str_cursor(cursor)
     rows = SpaceRepository(session).page(principal.spaces, after, limit + 1)

@@ -37,9 +37,15 @@ def stats(session: Session, principal: Principal, space_name: str) -> StatsRead:
         episodes_ended=space.episodes_ended,
         pending_surprises=space.pending_surprises,
         tiers=tiers,
-        resonance=[EpisodeResonance(episode=e.label, number=e.number, success=e.success,
-                                    experiences=e.experiences, mean_rho=e.mean_rho)
-                   for e in episodes],
-        reports=[ConsolidationReportRead.model_validate(r, from_attributes=True)
-                 for r in reports],
+        resonance=[
+            EpisodeResonance(
+                episode=e.label,
+                number=e.number,
+                success=e.success,
+                experiences=e.experiences,
+                mean_rho=e.mean_rho,
+            )
+            for e in episodes
+        ],
+        reports=[ConsolidationReportRead.model_validate(r, from_attributes=True) for r in reports],
     )

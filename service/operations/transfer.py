@@ -20,14 +20,20 @@ EXPORTED_HYPOTHESES = ("testing", "refuted")
 
 def _as_create(rule: Rule) -> RuleCreate:
     return RuleCreate(
-        type=rule.type,  # type: ignore[arg-type]
-        statement=rule.statement, trigger_conditions=rule.trigger_conditions,
-        evidence=rule.evidence, actions=list(rule.actions), when=rule.when,
-        expect=rule.expect,  # type: ignore[arg-type]
-        arms=rule.arms,  # type: ignore[arg-type]
-        confidence=rule.confidence, importance=max(rule.importance, 1e-6), pinned=rule.pinned,
-        support=rule.support, contradict=rule.contradict,
-        status=rule.status,  # type: ignore[arg-type]
+        type=rule.type,
+        statement=rule.statement,
+        trigger_conditions=rule.trigger_conditions,
+        evidence=rule.evidence,
+        actions=list(rule.actions),
+        when=rule.when,
+        expect=rule.expect,
+        arms=rule.arms,
+        confidence=rule.confidence,
+        importance=max(rule.importance, 1e-6),
+        pinned=rule.pinned,
+        support=rule.support,
+        contradict=rule.contradict,
+        status=rule.status,
     )
 
 
@@ -38,13 +44,17 @@ def export(session: Session, principal: Principal, space_name: str) -> Transfer:
         space=space.name,
         exported_at=utcnow(),
         principles=[_as_create(r) for r in repository.of_tier(space.id, "principle")],
-        hypotheses=[_as_create(r) for r in repository.of_tier(space.id, "hypothesis")
-                    if r.status in EXPORTED_HYPOTHESES],
+        hypotheses=[
+            _as_create(r)
+            for r in repository.of_tier(space.id, "hypothesis")
+            if r.status in EXPORTED_HYPOTHESES
+        ],
     )
 
 
-def import_rules(session: Session, principal: Principal, space_name: str, body: Transfer,
-                 max_items: int) -> ImportResult:
+def import_rules(
+    session: Session, principal: Principal, space_name: str, body: Transfer, max_items: int
+) -> ImportResult:
     space = space_for(session, principal, space_name, Permission.TRANSFER)
     total = len(body.principles) + len(body.hypotheses)
     if total > max_items:
@@ -56,12 +66,14 @@ def import_rules(session: Session, principal: Principal, space_name: str, body: 
     skipped = 0
     counts = {"principle": 0, "hypothesis": 0}
     now = utcnow()
-    for tier, items in (("principle", body.principles), ("hypothesis", body.hypotheses)):
+    lists = (("principle", "principles", body.principles),
+             ("hypothesis", "hypotheses", body.hypotheses))
+    for tier, field, items in lists:
         for index, item in enumerate(items):
             try:
                 values = row_values(space, tier, item, "import")
             except Invalid as error:
-                raise Invalid(f"{tier}s[{index}].{error.detail}") from None
+                raise Invalid(f"{field}[{index}].{error.detail}") from None
             if values["fingerprint"] in seen:
                 skipped += 1
                 continue
@@ -71,8 +83,21 @@ def import_rules(session: Session, principal: Principal, space_name: str, body: 
     rules.bulk_add(rows)
     for values in rows:
         after = read(Rule(**values)).model_dump(mode="json")
-        history.append({"space_id": space.id, "rule_id": values["id"], "change": "import",
-                        "key_id": principal.key_id, "before": None, "after": after, "at": now})
+        history.append(
+            {
+                "space_id": space.id,
+                "rule_id": values["id"],
+                "change": "import",
+                "key_id": principal.key_id,
+                "before": None,
+                "after": after,
+                "at": now,
+            }
+        )
     RuleHistoryRepository(session).bulk_add(history)
-    return ImportResult(principles=counts["principle"], hypotheses=counts["hypothesis"],
-                        skipped=skipped, ids=[v["id"] for v in rows])
+    return ImportResult(
+        principles=counts["principle"],
+        hypotheses=counts["hypothesis"],
+        skipped=skipped,
+        ids=[v["id"] for v in rows],
+    )

@@ -79,7 +79,7 @@ class RuleRepository:
         rows = self.session.execute(
             select(Rule.fingerprint, Rule.id).where(Rule.space_id == space_id)
         )
-        return {fingerprint: rule_id for fingerprint, rule_id in rows}
+        return {str(fingerprint): str(rule_id) for fingerprint, rule_id in rows}
 
     def add(self, rule: Rule) -> Rule:
         self.session.add(rule)
@@ -140,7 +140,9 @@ class RuleHistoryRepository:
         if rows:
             self.session.execute(insert(RuleChange), list(rows))
 
-    def page(self, space_id: int, rule_id: str, after: int | None, limit: int) -> Sequence[RuleChange]:
+    def page(
+        self, space_id: int, rule_id: str, after: int | None, limit: int
+    ) -> Sequence[RuleChange]:
         query = select(RuleChange).where(
             RuleChange.space_id == space_id, RuleChange.rule_id == rule_id
         )

@@ -25,7 +25,8 @@ class SpaceRepository:
         return self.session.scalars(query).all()
 
     def names(self) -> dict[int, str]:
-        return dict(self.session.execute(select(Space.id, Space.name)).tuples().all())
+        rows = self.session.execute(select(Space.id, Space.name))
+        return {int(space_id): str(name) for space_id, name in rows}
 
     def all(self) -> Sequence[Space]:
         return self.session.scalars(select(Space).order_by(Space.name)).all()

@@ -62,6 +62,8 @@ def _bounded(value: dict[str, Any]) -> dict[str, Any]:
 BoundedJSON = Annotated[
     dict[str, Any],
     AfterValidator(_bounded),
-    Field(description=f"A JSON object of at most {MAX_STATE_KEYS} keys and items in all, "
-          f"{MAX_STATE_DEPTH} levels deep, strings up to {MAX_STRING} characters"),
+    Field(
+        description=f"A JSON object of at most {MAX_STATE_KEYS} keys and items in all, "
+        f"{MAX_STATE_DEPTH} levels deep, strings up to {MAX_STRING} characters"
+    ),
 ]

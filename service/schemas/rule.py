@@ -35,7 +35,9 @@ Predicate = Annotated[
         examples=[{"key": "target_blocked_by_colors", "op": "nonempty"}],
     ),
 ]
-ActionList = Annotated[list[Annotated[str, Field(min_length=1, max_length=100)]], Field(max_length=50)]
+ActionList = Annotated[
+    list[Annotated[str, Field(min_length=1, max_length=100)]], Field(max_length=50)
+]
 
 
 class Arm(Strict):
