@@ -23,11 +23,11 @@ from service.settings import Settings
 
 log = logging.getLogger("physmem")
 
-DESCRIPTION = """\
-PhysMem turns what robots report into verified physical principles and serves them to a
-frozen planner before each decision. Every path but `/healthz` and `/readyz` takes
-`Authorization: Bearer <key>`.
-"""
+DESCRIPTION = (
+    "PhysMem turns what robots report into verified physical principles and serves them to a "
+    "frozen planner before each decision. Every path but `/healthz` and `/readyz` takes "
+    "`Authorization: Bearer <key>`."
+)
 
 
 def bootstrap_admin(runtime: Runtime) -> None:

@@ -71,8 +71,11 @@ def database_url(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[str
 
 def make_settings(database_url: str, tmp_path: Path, **overrides: Any) -> Settings:
     values: dict[str, Any] = {
-        "database_url": database_url, "admin_key": ADMIN, "data_dir": tmp_path / "var",
-        "scheduler": False, **overrides,
+        "database_url": database_url,
+        "admin_key": ADMIN,
+        "data_dir": tmp_path / "var",
+        "scheduler": False,
+        **overrides,
     }
     return Settings(_env_file=None, **values)  # type: ignore[call-arg]
 
@@ -122,9 +125,15 @@ class Api:
         return self.request("DELETE", url, **kwargs)
 
     def space(self, name: str = "lab", **config: Any) -> dict[str, Any]:
-        body = {"name": name, "task": {"name": name, "description": "test task",
-                                       "actions": ["pick", "insert", "reorient"]},
-                "config": config}
+        body = {
+            "name": name,
+            "task": {
+                "name": name,
+                "description": "test task",
+                "actions": ["pick", "insert", "reorient"],
+            },
+            "config": config,
+        }
         response = self.post("/v1/spaces", json=body)
         assert response.status_code == 201, response.text
         return dict(response.json())
@@ -146,11 +155,19 @@ def api(app_settings: Settings) -> Iterator[Api]:
         yield Api(client, ADMIN)
 
 
-def experience(n: int = 0, *, action: str = "insert", success: bool = False,
-               episode: str = "1", state: dict[str, Any] | None = None,
-               **extra: Any) -> dict[str, Any]:
+def experience(
+    n: int = 0,
+    *,
+    action: str = "insert",
+    success: bool = False,
+    episode: str = "1",
+    state: dict[str, Any] | None = None,
+    **extra: Any,
+) -> dict[str, Any]:
     body: dict[str, Any] = {
-        "client_id": f"r1-e{episode}-s{n}", "episode": episode, "step": n,
+        "client_id": f"r1-e{episode}-s{n}",
+        "episode": episode,
+        "step": n,
         "action": {"type": action, "args": {}, "text": f"{action} {n}"},
         "outcome": {"success": success},
         "symbolic_state": state if state is not None else {"action_type": action},

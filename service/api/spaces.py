@@ -2,7 +2,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response, status
 
-from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, SessionDep, errors
+from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, RuntimeDep, SessionDep, errors
 from service.operations import spaces
 from service.schemas.common import Page
 from service.schemas.space import SpaceCreate, SpaceRead, SpaceUpdate
@@ -14,9 +14,13 @@ router = APIRouter(prefix="/v1/spaces", tags=["spaces"])
     "", status_code=status.HTTP_201_CREATED, operation_id="createSpace", responses=errors(403, 409)
 )
 def create_space(
-    body: SpaceCreate, db: SessionDep, who: PrincipalDep, response: Response
+    body: SpaceCreate, db: SessionDep, who: PrincipalDep, state: RuntimeDep, response: Response
 ) -> SpaceRead:
-    space = spaces.create(db, who, body)
+    defaults: dict[str, object] = {
+        "reflection": state.settings.reflection,
+        "embedder": state.settings.embedder,
+    }
+    space = spaces.create(db, who, body, defaults)
     response.headers["ETag"] = spaces.etag(space)
     return spaces.read(space)
 

@@ -36,14 +36,18 @@ def check_if_match(if_match: str | None, current: str) -> None:
         raise PreconditionFailed(f"the resource changed; its ETag is now {current}")
 
 
-def create(session: Session, principal: Principal, body: SpaceCreate) -> Space:
+def create(
+    session: Session, principal: Principal, body: SpaceCreate, defaults: dict[str, object]
+) -> Space:
+    """A new space; ``defaults`` (the service's reflection and embedder) fill what the body
+    leaves out."""
     require(principal, Permission.SPACE_ADMIN)
     if not principal.may_touch(body.name):
         raise Forbidden(f"this key is not scoped to space {body.name!r}")
     repository = SpaceRepository(session)
     if repository.by_name(body.name) is not None:
         raise Conflict(f"space {body.name!r} exists")
-    config = SpaceConfig.model_validate(body.config.model_dump(exclude_none=True))
+    config = SpaceConfig.model_validate({**defaults, **body.config.model_dump(exclude_none=True)})
     return repository.add(
         Space(
             name=body.name,

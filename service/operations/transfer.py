@@ -66,8 +66,10 @@ def import_rules(
     skipped = 0
     counts = {"principle": 0, "hypothesis": 0}
     now = utcnow()
-    lists = (("principle", "principles", body.principles),
-             ("hypothesis", "hypotheses", body.hypotheses))
+    lists = (
+        ("principle", "principles", body.principles),
+        ("hypothesis", "hypotheses", body.hypotheses),
+    )
     for tier, field, items in lists:
         for index, item in enumerate(items):
             try:

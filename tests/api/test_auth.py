@@ -10,8 +10,12 @@ from service.models import ApiKey
 from service.settings import Settings
 from tests.conftest import ADMIN, Api, experience
 
-RULE = {"type": "AVOID", "statement": "Do not insert while blocked.", "actions": ["insert"],
-        "when": {"key": "blocked", "op": "eq", "value": True}}
+RULE = {
+    "type": "AVOID",
+    "statement": "Do not insert while blocked.",
+    "actions": ["insert"],
+    "when": {"key": "blocked", "op": "eq", "value": True},
+}
 
 
 def test_only_health_answers_without_a_key(api: Api) -> None:
@@ -31,13 +35,16 @@ def test_secrets_are_stored_hashed_and_shown_once(api: Api, app_settings: Settin
     secret = created["key"]
     listed = api.get("/v1/keys").json()["items"]
     mine = next(k for k in listed if k["id"] == created["id"])
-    assert "key" not in mine and secret not in str(listed)
+    assert "key" not in mine
+    assert secret not in str(listed)
     engine = create_engine(app_settings.resolved_database_url())
     with engine.connect() as connection:
-        stored = connection.execute(select(ApiKey.digest, ApiKey.prefix).where(
-            ApiKey.id == created["id"])).one()
+        stored = connection.execute(
+            select(ApiKey.digest, ApiKey.prefix).where(ApiKey.id == created["id"])
+        ).one()
     engine.dispose()
-    assert stored.digest == digest(secret) and secret not in stored.digest
+    assert stored.digest == digest(secret)
+    assert secret not in stored.digest
     assert len(stored.prefix) < len(secret)
 
 
@@ -101,8 +108,9 @@ def test_keys_are_scoped_to_spaces(api: Api) -> None:
     assert scoped_admin.post("/v1/keys", json={"role": "robot", "spaces": ["a"]}).status_code == 201
 
 
-def test_first_start_without_admin_key_prints_one(migrated: Settings,
-                                                  capfd: pytest.CaptureFixture[str]) -> None:
+def test_first_start_without_admin_key_prints_one(
+    migrated: Settings, capfd: pytest.CaptureFixture[str]
+) -> None:
     from fastapi.testclient import TestClient
 
     from service.app import create_app
@@ -117,4 +125,4 @@ def test_first_start_without_admin_key_prints_one(migrated: Settings,
         response = client.get("/v1/spaces", headers={"Authorization": f"Bearer {secret}"})
         assert response.status_code == 200
     assert "created the first admin key" not in capfd.readouterr().err
-    assert ADMIN != secret
+    assert secret != ADMIN

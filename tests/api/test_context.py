@@ -9,8 +9,13 @@ from tests.conftest import Api
 
 
 def principle(api: Api, statement: str, confidence: float, **fields: Any) -> str:
-    body = {"type": "AVOID", "statement": statement, "actions": ["insert"],
-            "confidence": confidence, **fields}
+    body = {
+        "type": "AVOID",
+        "statement": statement,
+        "actions": ["insert"],
+        "confidence": confidence,
+        **fields,
+    }
     response = api.post("/v1/spaces/lab/principles", json=body)
     assert response.status_code == 201, response.text
     return str(response.json()["id"])
@@ -26,14 +31,17 @@ def context(api: Api, **params: Any) -> dict[str, Any]:
 
 def test_filters_by_action_and_state(api: Api) -> None:
     api.space()
-    blocked = principle(api, "Do not insert into a blocked slot.", 0.9,
-                        when={"key": "blocked_by", "op": "nonempty"})
+    blocked = principle(
+        api, "Do not insert into a blocked slot.", 0.9, when={"key": "blocked_by", "op": "nonempty"}
+    )
     anywhere = principle(api, "Inserting is risky.", 0.7)
     lifting = principle(api, "Lift with both hands.", 0.8, actions=["pick"], type="PREFER")
     ids = lambda c: [p["id"] for p in c["principles"]]  # noqa: E731
     assert set(ids(context(api))) == {blocked, anywhere, lifting}
     assert ids(context(api, action_type="insert", state={"blocked_by": ["red"]})) == [
-        blocked, anywhere]
+        blocked,
+        anywhere,
+    ]
     assert ids(context(api, action_type="insert", state={"blocked_by": []})) == [anywhere]
     assert ids(context(api, action_type="insert", state={})) == [anywhere]
     assert ids(context(api, action_type="pick")) == [lifting]
@@ -55,8 +63,10 @@ def test_retired_and_refuted_are_never_served(api: Api) -> None:
     kept = principle(api, "Kept.", 0.9, when={"key": "a", "op": "exists"})
     gone = principle(api, "Gone.", 0.9, when={"key": "b", "op": "exists"})
     api.patch(f"/v1/spaces/lab/principles/{gone}", json={"status": "retired"})
-    refuted = api.post("/v1/spaces/lab/hypotheses", json={
-        "type": "AVOID", "statement": "Wrong.", "status": "refuted"}).json()["id"]
+    refuted = api.post(
+        "/v1/spaces/lab/hypotheses",
+        json={"type": "AVOID", "statement": "Wrong.", "status": "refuted"},
+    ).json()["id"]
     served = context(api)
     assert [p["id"] for p in served["principles"]] == [kept]
     assert refuted not in [h["id"] for h in served["hypotheses"]]
@@ -65,9 +75,14 @@ def test_retired_and_refuted_are_never_served(api: Api) -> None:
 def test_prompt_block_marks_hypotheses_and_estimates_tokens(api: Api) -> None:
     api.space()
     principle(api, "Do not insert into a blocked slot.", 0.95)
-    api.post("/v1/spaces/lab/hypotheses", json={
-        "type": "SEQUENCE", "statement": "Remove the blocker before inserting.",
-        "actions": ["insert"]})
+    api.post(
+        "/v1/spaces/lab/hypotheses",
+        json={
+            "type": "SEQUENCE",
+            "statement": "Remove the blocker before inserting.",
+            "actions": ["insert"],
+        },
+    )
     served = context(api, action_type="insert")
     assert served["prompt_block"] == (
         "## Learned Principles (Apply these!)\n\n"
@@ -82,8 +97,9 @@ def test_prompt_block_marks_hypotheses_and_estimates_tokens(api: Api) -> None:
 def test_query_text_ranks_related_statements_first(api: Api) -> None:
     api.space()
     principle(api, "Tall towers of stones topple over.", 0.9, when={"key": "a", "op": "exists"})
-    wanted = principle(api, "Rough friction surfaces grip the ball.", 0.85,
-                       when={"key": "b", "op": "exists"})
+    wanted = principle(
+        api, "Rough friction surfaces grip the ball.", 0.85, when={"key": "b", "op": "exists"}
+    )
     ranked = context(api, q="ball friction on rough surface")
     assert ranked["principles"][0]["id"] == wanted
 
@@ -92,6 +108,7 @@ def test_bad_state_is_422(api: Api) -> None:
     api.space()
     for state in ("{not json", "[1, 2]"):
         response = api.get("/v1/spaces/lab/context", params={"state": state})
-        assert response.status_code == 422 and "state" in response.json()["detail"]
+        assert response.status_code == 422
+        assert "state" in response.json()["detail"]
     assert api.get("/v1/spaces/lab/context", params={"k": 99}).status_code == 422
     assert api.get("/v1/spaces/none/context").status_code == 404

@@ -15,41 +15,54 @@ def test_end_ticks_the_clock_once(api: Api) -> None:
     api.space()
     api.post("/v1/spaces/lab/experiences", json={"experiences": [experience(i) for i in range(3)]})
     first = end(api, "1")
-    assert first["number"] == 1 and first["experiences"] == 3 and first["mean_rho"] == 0.0
+    assert first["number"] == 1
+    assert first["experiences"] == 3
+    assert first["mean_rho"] == 0.0
     again = api.post("/v1/spaces/lab/episodes/1/end", json={"success": False})
-    assert again.json() == first and again.headers["idempotent-replayed"] == "true"
+    assert again.json() == first
+    assert again.headers["idempotent-replayed"] == "true"
     assert end(api, "2")["number"] == 2
     assert api.get("/v1/spaces/lab").json()["episodes_ended"] == 2
 
 
 def test_unreinforced_principles_decay_until_retired(api: Api) -> None:
     api.space(retire_importance=0.98)
-    pid = api.post("/v1/spaces/lab/principles", json={
-        "type": "AVOID", "statement": "Avoid it.", "actions": ["insert"],
-        "when": {"key": "blocked", "op": "eq", "value": True}}).json()["id"]
-    pinned = api.post("/v1/spaces/lab/principles", json={
-        "type": "AVOID", "statement": "Pinned.", "pinned": True}).json()["id"]
+    pid = api.post(
+        "/v1/spaces/lab/principles",
+        json={
+            "type": "AVOID",
+            "statement": "Avoid it.",
+            "actions": ["insert"],
+            "when": {"key": "blocked", "op": "eq", "value": True},
+        },
+    ).json()["id"]
+    pinned = api.post(
+        "/v1/spaces/lab/principles", json={"type": "AVOID", "statement": "Pinned.", "pinned": True}
+    ).json()["id"]
     result = end(api, "1")
-    assert result["decayed"] == 1 and result["retired"] == 0
+    assert result["decayed"] == 1
+    assert result["retired"] == 0
     assert api.get(f"/v1/spaces/lab/principles/{pid}").json()["importance"] == 0.995
     # A matching, consistent experience reinforces the principle: no decay that episode.
-    reinforcing = experience(0, episode="2", success=False,
-                             state={"blocked": True})
+    reinforcing = experience(0, episode="2", success=False, state={"blocked": True})
     assert api.post("/v1/spaces/lab/experiences", json=reinforcing).json()["rho"] == 1.0
     assert end(api, "2")["decayed"] == 0
     # 0.995 ** 4 = 0.9801 is still above the floor; the fifth unreinforced episode retires it.
     assert [end(api, label)["retired"] for label in ("3", "4", "5", "6")] == [0, 0, 0, 1]
     rule = api.get(f"/v1/spaces/lab/principles/{pid}").json()
-    assert rule["status"] == "retired" and rule["importance"] < 0.98
+    assert rule["status"] == "retired"
+    assert rule["importance"] < 0.98
     assert api.get(f"/v1/spaces/lab/principles/{pinned}").json()["importance"] == 1.0
     history = api.get(f"/v1/spaces/lab/principles/{pid}/history").json()["items"]
-    assert history[-1]["change"] == "retire" and history[-1]["key_id"] is None
+    assert history[-1]["change"] == "retire"
+    assert history[-1]["key_id"] is None
 
 
 def test_forgetting_switch_stops_decay(api: Api) -> None:
     api.space(forgetting=False)
-    pid = api.post("/v1/spaces/lab/principles", json={
-        "type": "AVOID", "statement": "Avoid it."}).json()["id"]
+    pid = api.post(
+        "/v1/spaces/lab/principles", json={"type": "AVOID", "statement": "Avoid it."}
+    ).json()["id"]
     assert end(api, "1")["decayed"] == 0
     assert api.get(f"/v1/spaces/lab/principles/{pid}").json()["importance"] == 1.0
 

@@ -6,9 +6,13 @@ from typing import Any
 
 from tests.conftest import Api, experience
 
-AVOID_BLOCKED = {"type": "AVOID", "statement": "Do not insert while the slot is blocked.",
-                 "actions": ["insert"], "when": {"key": "blocked_by", "op": "nonempty"},
-                 "confidence": 0.9}
+AVOID_BLOCKED = {
+    "type": "AVOID",
+    "statement": "Do not insert while the slot is blocked.",
+    "actions": ["insert"],
+    "when": {"key": "blocked_by", "op": "nonempty"},
+    "confidence": 0.9,
+}
 
 
 def test_single_write_answers_rho_and_surprise(api: Api) -> None:
@@ -16,15 +20,19 @@ def test_single_write_answers_rho_and_surprise(api: Api) -> None:
     response = api.post("/v1/spaces/lab/experiences", json=experience())
     assert response.status_code == 201
     body = response.json()
-    assert body["rho"] == 0.0 and body["surprise"] is True and body["active_rules"] == []
-    assert isinstance(body["id"], int) and body["client_id"] == "r1-e1-s0"
+    assert body["rho"] == 0.0
+    assert body["surprise"] is True
+    assert body["active_rules"] == []
+    assert isinstance(body["id"], int)
+    assert body["client_id"] == "r1-e1-s0"
 
 
 def test_retry_with_the_same_client_id_gets_the_first_answer(api: Api) -> None:
     api.space()
     first = api.post("/v1/spaces/lab/experiences", json=experience())
     again = api.post("/v1/spaces/lab/experiences", json=experience())
-    assert again.status_code == 200 and again.headers["idempotent-replayed"] == "true"
+    assert again.status_code == 200
+    assert again.headers["idempotent-replayed"] == "true"
     assert again.json() == first.json()
     assert len(api.get("/v1/spaces/lab/experiences").json()["items"]) == 1
 
@@ -51,25 +59,34 @@ def test_batch_mixes_new_retried_and_repeated_items(api: Api) -> None:
     response = api.post("/v1/spaces/lab/experiences", json={"experiences": batch})
     assert response.status_code == 201
     items = response.json()["items"]
-    assert len(items) == 4 and items[1] == items[3]
+    assert len(items) == 4
+    assert items[1] == items[3]
     assert len({i["id"] for i in items}) == 3
     again = api.post("/v1/spaces/lab/experiences", json={"experiences": batch})
-    assert again.status_code == 200 and again.json()["items"] == items
+    assert again.status_code == 200
+    assert again.json()["items"] == items
 
 
 def test_resonance_against_a_served_principle(api: Api) -> None:
     api.space()
     pid = api.post("/v1/spaces/lab/principles", json=AVOID_BLOCKED).json()["id"]
     blocked = {"action_type": "insert", "blocked_by": ["green"]}
-    agreed = api.post("/v1/spaces/lab/experiences",
-                      json=experience(0, success=False, state=blocked)).json()
-    assert agreed["rho"] == 1.0 and not agreed["surprise"] and agreed["active_rules"] == [pid]
-    surprised = api.post("/v1/spaces/lab/experiences",
-                         json=experience(1, success=True, state=blocked)).json()
-    assert surprised["rho"] == 0.0 and surprised["surprise"]
-    free = api.post("/v1/spaces/lab/experiences",
-                    json=experience(2, success=True, state={"blocked_by": []})).json()
-    assert free["active_rules"] == [] and free["rho"] == 0.0
+    agreed = api.post(
+        "/v1/spaces/lab/experiences", json=experience(0, success=False, state=blocked)
+    ).json()
+    assert agreed["rho"] == 1.0
+    assert not agreed["surprise"]
+    assert agreed["active_rules"] == [pid]
+    surprised = api.post(
+        "/v1/spaces/lab/experiences", json=experience(1, success=True, state=blocked)
+    ).json()
+    assert surprised["rho"] == 0.0
+    assert surprised["surprise"]
+    free = api.post(
+        "/v1/spaces/lab/experiences", json=experience(2, success=True, state={"blocked_by": []})
+    ).json()
+    assert free["active_rules"] == []
+    assert free["rho"] == 0.0
     stats = api.get("/v1/spaces/lab/stats").json()
     assert stats["pending_surprises"] == 2
 
@@ -77,14 +94,21 @@ def test_resonance_against_a_served_principle(api: Api) -> None:
 def test_applied_rules_are_the_active_set(api: Api) -> None:
     api.space()
     avoid = api.post("/v1/spaces/lab/principles", json=AVOID_BLOCKED).json()["id"]
-    prefer = api.post("/v1/spaces/lab/principles", json={
-        "type": "PREFER", "statement": "Insert when nothing blocks.", "actions": ["insert"],
-        "when": {"key": "blocked_by", "op": "empty"}}).json()["id"]
+    prefer = api.post(
+        "/v1/spaces/lab/principles",
+        json={
+            "type": "PREFER",
+            "statement": "Insert when nothing blocks.",
+            "actions": ["insert"],
+            "when": {"key": "blocked_by", "op": "empty"},
+        },
+    ).json()["id"]
     state = {"blocked_by": []}
     body = experience(0, success=True, state=state, applied_principles=[prefer, avoid, "gone"])
     answer = api.post("/v1/spaces/lab/experiences", json=body).json()
     # The AVOID rule was applied but says nothing about an unblocked insert; "gone" is unknown.
-    assert answer["active_rules"] == [prefer] and answer["rho"] == 1.0
+    assert answer["active_rules"] == [prefer]
+    assert answer["rho"] == 1.0
 
 
 def test_invalid_body_names_the_field(api: Api) -> None:
@@ -97,7 +121,8 @@ def test_invalid_body_names_the_field(api: Api) -> None:
     assert any(loc[-2:] == ["outcome", "success"] for loc in locations), locations
     typo = {**experience(), "symbolic_sate": {}}
     response = api.post("/v1/spaces/lab/experiences", json=typo)
-    assert response.status_code == 422 and "symbolic_sate" in response.text
+    assert response.status_code == 422
+    assert "symbolic_sate" in response.text
 
 
 def test_symbolic_state_is_bounded(api: Api) -> None:
@@ -131,8 +156,10 @@ def test_unknown_space_is_404(api: Api) -> None:
 
 def test_list_filters_and_pages(api: Api) -> None:
     api.space()
-    batch = [experience(i, success=i % 2 == 0, episode=str(i // 4),
-                        action="insert" if i % 3 else "pick") for i in range(12)]
+    batch = [
+        experience(i, success=i % 2 == 0, episode=str(i // 4), action="insert" if i % 3 else "pick")
+        for i in range(12)
+    ]
     api.post("/v1/spaces/lab/experiences", json={"experiences": batch})
     seen: list[int] = []
     cursor = None
@@ -143,9 +170,11 @@ def test_list_filters_and_pages(api: Api) -> None:
         cursor = page["next_cursor"]
         if cursor is None:
             break
-    assert len(seen) == 12 and seen == sorted(seen)
+    assert len(seen) == 12
+    assert seen == sorted(seen)
     picks = api.get("/v1/spaces/lab/experiences", params={"action_type": "pick"}).json()
-    assert {e["action"]["type"] for e in picks["items"]} == {"pick"} and len(picks["items"]) == 4
+    assert {e["action"]["type"] for e in picks["items"]} == {"pick"}
+    assert len(picks["items"]) == 4
     wins = api.get("/v1/spaces/lab/experiences", params={"success": True, "episode": "1"}).json()
     assert [e["step"] for e in wins["items"]] == [4, 6]
     unfolded = api.get("/v1/spaces/lab/experiences", params={"folded": False}).json()

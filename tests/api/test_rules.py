@@ -7,10 +7,15 @@ from typing import Any
 from tests.conftest import Api
 
 RULE: dict[str, Any] = {
-    "type": "AVOID", "statement": "Do not place heavy boxes on layer 3 or higher.",
+    "type": "AVOID",
+    "statement": "Do not place heavy boxes on layer 3 or higher.",
     "actions": ["place"],
-    "when": {"all": [{"key": "weight", "op": "eq", "value": "heavy"},
-                     {"key": "layer", "op": "ge", "value": 3}]},
+    "when": {
+        "all": [
+            {"key": "weight", "op": "eq", "value": "heavy"},
+            {"key": "layer", "op": "ge", "value": 3},
+        ]
+    },
     "confidence": 0.9,
 }
 BASE = "/v1/spaces/lab/principles"
@@ -21,14 +26,20 @@ def test_create_read_and_defaults(api: Api) -> None:
     created = api.post(BASE, json=RULE)
     assert created.status_code == 201
     body = created.json()
-    assert body["tier"] == "principle" and body["status"] == "active"
-    assert body["expect"] == "failure" and body["confidence_tier"] == "HIGH"
-    assert body["source"] == "operator" and body["version"] == 1
+    assert body["tier"] == "principle"
+    assert body["status"] == "active"
+    assert body["expect"] == "failure"
+    assert body["confidence_tier"] == "HIGH"
+    assert body["source"] == "operator"
+    assert body["version"] == 1
     got = api.get(f"{BASE}/{body['id']}")
-    assert got.json() == body and got.headers["etag"] == created.headers["etag"]
-    hypothesis = api.post("/v1/spaces/lab/hypotheses", json={**RULE, "confidence": None,
-                                                            "actions": ["lift"]}).json()
-    assert hypothesis["tier"] == "hypothesis" and hypothesis["status"] == "testing"
+    assert got.json() == body
+    assert got.headers["etag"] == created.headers["etag"]
+    hypothesis = api.post(
+        "/v1/spaces/lab/hypotheses", json={**RULE, "confidence": None, "actions": ["lift"]}
+    ).json()
+    assert hypothesis["tier"] == "hypothesis"
+    assert hypothesis["status"] == "testing"
     assert hypothesis["confidence"] == 0.5
     assert api.get(f"{BASE}/{hypothesis['id']}").status_code == 404
 
@@ -36,37 +47,60 @@ def test_create_read_and_defaults(api: Api) -> None:
 def test_typed_expectations_are_checked(api: Api) -> None:
     api.space()
     wrong = api.post(BASE, json={**RULE, "expect": "success"})
-    assert wrong.status_code == 422 and "AVOID rule expects failure" in wrong.text
-    general = api.post(BASE, json={"type": "GENERAL", "statement": "Go slowly.",
-                                   "expect": "failure"})
+    assert wrong.status_code == 422
+    assert "AVOID rule expects failure" in wrong.text
+    general = api.post(
+        BASE, json={"type": "GENERAL", "statement": "Go slowly.", "expect": "failure"}
+    )
     assert general.status_code == 422
-    compare = api.post(BASE, json={"type": "COMPARE", "statement": "Slow beats fast.",
-                                   "actions": ["push"]})
-    assert compare.status_code == 422 and "two arms" in compare.text
-    ok = api.post(BASE, json={
-        "type": "COMPARE", "statement": "Slow pushes work, fast ones rebound.",
-        "actions": ["push"],
-        "arms": [{"when": {"key": "speed", "op": "gt", "value": 1}, "expect": "failure"},
-                 {"when": {"key": "speed", "op": "le", "value": 1}, "expect": "success"}]})
+    compare = api.post(
+        BASE, json={"type": "COMPARE", "statement": "Slow beats fast.", "actions": ["push"]}
+    )
+    assert compare.status_code == 422
+    assert "two arms" in compare.text
+    ok = api.post(
+        BASE,
+        json={
+            "type": "COMPARE",
+            "statement": "Slow pushes work, fast ones rebound.",
+            "actions": ["push"],
+            "arms": [
+                {"when": {"key": "speed", "op": "gt", "value": 1}, "expect": "failure"},
+                {"when": {"key": "speed", "op": "le", "value": 1}, "expect": "success"},
+            ],
+        },
+    )
     assert ok.status_code == 201, ok.text
 
 
 def test_bad_predicate_gets_the_path_of_the_error(api: Api) -> None:
     api.space()
-    bad = {**RULE, "when": {"all": [{"key": "weight", "op": "eq", "value": "heavy"},
-                                    {"key": "layer", "op": "atleast", "value": 3}]}}
+    bad = {
+        **RULE,
+        "when": {
+            "all": [
+                {"key": "weight", "op": "eq", "value": "heavy"},
+                {"key": "layer", "op": "atleast", "value": 3},
+            ]
+        },
+    }
     response = api.post(BASE, json=bad)
     assert response.status_code == 422
-    assert "when.all[1].op" in response.text and "atleast" in response.text
+    assert "when.all[1].op" in response.text
+    assert "atleast" in response.text
 
 
 def test_duplicate_rule_is_a_conflict(api: Api) -> None:
     api.space()
     first = api.post(BASE, json=RULE).json()
-    reordered = {**RULE, "statement": "Heavy boxes fall from high layers.",
-                 "when": {"all": list(reversed(RULE["when"]["all"]))}}
+    reordered = {
+        **RULE,
+        "statement": "Heavy boxes fall from high layers.",
+        "when": {"all": list(reversed(RULE["when"]["all"]))},
+    }
     response = api.post(BASE, json=reordered)
-    assert response.status_code == 409 and first["id"] in response.json()["detail"]
+    assert response.status_code == 409
+    assert first["id"] in response.json()["detail"]
 
 
 def test_if_match_guards_against_lost_updates(api: Api) -> None:
@@ -74,7 +108,8 @@ def test_if_match_guards_against_lost_updates(api: Api) -> None:
     created = api.post(BASE, json=RULE)
     pid, etag = created.json()["id"], created.headers["etag"]
     first = api.patch(f"{BASE}/{pid}", json={"confidence": 0.95}, headers={"If-Match": etag})
-    assert first.status_code == 200 and first.json()["version"] == 2
+    assert first.status_code == 200
+    assert first.json()["version"] == 2
     assert first.headers["etag"] != etag
     stale = api.patch(f"{BASE}/{pid}", json={"confidence": 0.5}, headers={"If-Match": etag})
     assert stale.status_code == 412
@@ -96,21 +131,25 @@ def test_every_change_is_in_history(api: Api) -> None:
     history = operator.get(f"{BASE}/{pid}/history").json()["items"]
     assert [h["change"] for h in history] == ["create", "update", "retire", "delete"]
     assert {h["key_id"] for h in history} == {operator_key["id"]}
-    assert history[0]["before"] is None and history[0]["after"]["statement"] == RULE["statement"]
+    assert history[0]["before"] is None
+    assert history[0]["after"]["statement"] == RULE["statement"]
     assert history[1]["before"]["statement"] == RULE["statement"]
     assert history[1]["after"]["statement"] == "Keep heavy boxes low."
     assert history[2]["after"]["status"] == "retired"
-    assert history[3]["after"] is None and history[3]["before"]["status"] == "retired"
+    assert history[3]["after"] is None
+    assert history[3]["before"]["status"] == "retired"
     assert api.get(f"{BASE}/unknown/history").status_code == 404
 
 
 def test_promote_and_demote_keep_the_id(api: Api) -> None:
     api.space()
-    hid = api.post("/v1/spaces/lab/hypotheses", json={
-        "type": "GENERAL", "statement": "Lift boxes from below."}).json()["id"]
+    hid = api.post(
+        "/v1/spaces/lab/hypotheses", json={"type": "GENERAL", "statement": "Lift boxes from below."}
+    ).json()["id"]
     promoted = api.patch(f"/v1/spaces/lab/hypotheses/{hid}", json={"status": "promoted"})
     assert promoted.status_code == 200
-    assert promoted.json()["tier"] == "principle" and promoted.json()["status"] == "active"
+    assert promoted.json()["tier"] == "principle"
+    assert promoted.json()["status"] == "active"
     assert api.get(f"{BASE}/{hid}").status_code == 200
     listed = api.get("/v1/spaces/lab/hypotheses", params={"status": "promoted"}).json()
     assert [h["id"] for h in listed["items"]] == [hid]
@@ -126,8 +165,11 @@ def test_lists_filter_by_status_and_action_and_page(api: Api) -> None:
     api.space()
     ids = []
     for n in range(7):
-        body = {**RULE, "actions": ["place" if n % 2 else "lift"],
-                "when": {"key": "layer", "op": "ge", "value": n}}
+        body = {
+            **RULE,
+            "actions": ["place" if n % 2 else "lift"],
+            "when": {"key": "layer", "op": "ge", "value": n},
+        }
         ids.append(api.post(BASE, json=body).json()["id"])
     api.patch(f"{BASE}/{ids[0]}", json={"status": "retired"})
     seen: list[str] = []
@@ -140,7 +182,8 @@ def test_lists_filter_by_status_and_action_and_page(api: Api) -> None:
             break
     assert seen == ids
     active = api.get(BASE, params={"status": "active"}).json()["items"]
-    assert ids[0] not in [r["id"] for r in active] and len(active) == 6
+    assert ids[0] not in [r["id"] for r in active]
+    assert len(active) == 6
     lifts = api.get(BASE, params={"action_type": "lift"}).json()["items"]
     assert [r["id"] for r in lifts] == ids[0::2]
     assert api.get(BASE, params={"status": "testing"}).status_code == 422

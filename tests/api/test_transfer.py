@@ -9,17 +9,29 @@ def test_export_is_import_input(api: Api) -> None:
     api.space("src")
     api.space("dst")
     rules = [
-        {"type": "AVOID", "statement": "No insert when blocked.", "actions": ["insert"],
-         "when": {"key": "blocked_by", "op": "nonempty"}, "confidence": 0.92, "support": 7,
-         "contradict": 1},
-        {"type": "PREFER", "statement": "Reorient lying bricks first.", "actions": ["reorient"],
-         "when": {"key": "lying", "op": "eq", "value": True}, "pinned": True},
+        {
+            "type": "AVOID",
+            "statement": "No insert when blocked.",
+            "actions": ["insert"],
+            "when": {"key": "blocked_by", "op": "nonempty"},
+            "confidence": 0.92,
+            "support": 7,
+            "contradict": 1,
+        },
+        {
+            "type": "PREFER",
+            "statement": "Reorient lying bricks first.",
+            "actions": ["reorient"],
+            "when": {"key": "lying", "op": "eq", "value": True},
+            "pinned": True,
+        },
     ]
     for rule in rules:
         assert api.post("/v1/spaces/src/principles", json=rule).status_code == 201
     api.post("/v1/spaces/src/hypotheses", json={"type": "GENERAL", "statement": "Maybe."})
     exported = api.get("/v1/spaces/src/export").json()
-    assert exported["space"] == "src" and len(exported["principles"]) == 2
+    assert exported["space"] == "src"
+    assert len(exported["principles"]) == 2
     assert len(exported["hypotheses"]) == 1
     imported = api.post("/v1/spaces/dst/import", json=exported).json()
     assert (imported["principles"], imported["hypotheses"], imported["skipped"]) == (2, 1, 0)
@@ -29,21 +41,27 @@ def test_export_is_import_input(api: Api) -> None:
     by_statement = {r["statement"]: r for r in copied}
     first = by_statement["No insert when blocked."]
     assert (first["confidence"], first["support"], first["contradict"]) == (0.92, 7, 1)
-    assert first["source"] == "import" and by_statement["Reorient lying bricks first."]["pinned"]
+    assert first["source"] == "import"
+    assert by_statement["Reorient lying bricks first."]["pinned"]
     history = api.get(f"/v1/spaces/dst/principles/{first['id']}/history").json()["items"]
     assert [h["change"] for h in history] == ["import"]
 
 
 def test_import_validates_each_item(api: Api) -> None:
     api.space()
-    bad = {"principles": [{"type": "AVOID", "statement": "ok"},
-                          {"type": "AVOID", "statement": "bad",
-                           "when": {"key": "x", "op": "nope"}}]}
+    bad = {
+        "principles": [
+            {"type": "AVOID", "statement": "ok"},
+            {"type": "AVOID", "statement": "bad", "when": {"key": "x", "op": "nope"}},
+        ]
+    }
     response = api.post("/v1/spaces/lab/import", json=bad)
-    assert response.status_code == 422 and "principles" in response.text
+    assert response.status_code == 422
+    assert "principles" in response.text
     wrong_tier = {"hypotheses": [{"type": "AVOID", "statement": "x", "status": "active"}]}
     response = api.post("/v1/spaces/lab/import", json=wrong_tier)
-    assert response.status_code == 422 and "hypotheses[0].status" in response.text
+    assert response.status_code == 422
+    assert "hypotheses[0].status" in response.text
     assert api.get("/v1/spaces/lab/principles").json()["items"] == []
 
 
@@ -51,17 +69,24 @@ def test_ten_thousand_rules_in_four_calls(api: Api) -> None:
     api.space()
     total = 0
     for call in range(4):
-        items = [{"type": "AVOID", "statement": f"Rule {call}-{n}", "actions": ["insert"],
-                  "when": {"key": "slot", "op": "eq", "value": call * 2500 + n}}
-                 for n in range(2500)]
+        items = [
+            {
+                "type": "AVOID",
+                "statement": f"Rule {call}-{n}",
+                "actions": ["insert"],
+                "when": {"key": "slot", "op": "eq", "value": call * 2500 + n},
+            }
+            for n in range(2500)
+        ]
         response = api.post("/v1/spaces/lab/import", json={"principles": items})
         assert response.status_code == 200, response.text[:300]
         total += response.json()["principles"]
     assert total == 10_000
     stats = api.get("/v1/spaces/lab/stats").json()
     assert stats["tiers"]["principles_active"] == 10_000
-    served = api.get("/v1/spaces/lab/context", params={
-        "action_type": "insert", "state": '{"slot": 7777}'}).json()
+    served = api.get(
+        "/v1/spaces/lab/context", params={"action_type": "insert", "state": '{"slot": 7777}'}
+    ).json()
     assert [p["statement"] for p in served["principles"]] == ["Rule 3-277"]
 
 

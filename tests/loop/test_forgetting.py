@@ -7,9 +7,14 @@ from service.loop.forgetting import DecayInput, Stored, collect, decay
 
 def test_unreinforced_principles_decay_and_reinforced_ones_do_not() -> None:
     changed = decay(
-        [DecayInput("a", 1.0, False, 3), DecayInput("b", 1.0, False, 4),
-         DecayInput("c", 0.5, True, 0)],
-        episode=4, gamma=0.995, floor=0.2,
+        [
+            DecayInput("a", 1.0, False, 3),
+            DecayInput("b", 1.0, False, 4),
+            DecayInput("c", 0.5, True, 0),
+        ],
+        episode=4,
+        gamma=0.995,
+        floor=0.2,
     )
     assert [(c.id, c.importance, c.retire) for c in changed] == [("a", 0.995, False)]
 
@@ -35,10 +40,10 @@ def test_nothing_collected_under_capacity() -> None:
 
 def test_expired_folded_go_first_then_priority_order() -> None:
     stored = [
-        Stored(1, True, True, 0),     # folded, expired (age 200 > 100)
+        Stored(1, True, True, 0),  # folded, expired (age 200 > 100)
         Stored(2, True, False, 150),  # folded, young
         Stored(3, False, False, 10),  # old failure
-        Stored(4, False, True, 5),    # old success
+        Stored(4, False, True, 5),  # old success
         Stored(5, False, False, 190),
         Stored(6, False, True, 195),
     ]

@@ -6,11 +6,23 @@ from service.loop.rules import Arm, Observed, RuleView, consistent, matcher_for
 BLOCKED = {"key": "blocked_by", "op": "nonempty"}
 
 
-def rule(rid: str, expect: str | None = "failure", actions: tuple[str, ...] = ("insert",),
-         when: dict[str, object] | None = None, arms: tuple[Arm, ...] = ()) -> RuleView:
-    return RuleView(id=rid, tier="principle", type="AVOID", actions=frozenset(actions),
-                    when=matcher_for(when if when is not None else BLOCKED), expect=expect,
-                    confidence=0.9, arms=arms)
+def rule(
+    rid: str,
+    expect: str | None = "failure",
+    actions: tuple[str, ...] = ("insert",),
+    when: dict[str, object] | None = None,
+    arms: tuple[Arm, ...] = (),
+) -> RuleView:
+    return RuleView(
+        id=rid,
+        tier="principle",
+        type="AVOID",
+        actions=frozenset(actions),
+        when=matcher_for(when if when is not None else BLOCKED),
+        expect=expect,
+        confidence=0.9,
+        arms=arms,
+    )
 
 
 def seen(success: bool, blocked: list[str], action: str = "insert") -> Observed:
@@ -31,8 +43,10 @@ def test_general_rule_never_verifies_itself() -> None:
 
 
 def test_compare_uses_the_arm_that_matches() -> None:
-    arms = (Arm(matcher_for({"key": "speed", "op": "gt", "value": 1}), "failure"),
-            Arm(matcher_for({"key": "speed", "op": "le", "value": 1}), "success"))
+    arms = (
+        Arm(matcher_for({"key": "speed", "op": "gt", "value": 1}), "failure"),
+        Arm(matcher_for({"key": "speed", "op": "le", "value": 1}), "success"),
+    )
     compare = rule("c", expect=None, actions=("push",), when={}, arms=arms)
     assert consistent(compare, Observed("push", {"speed": 2}, False)) is True
     assert consistent(compare, Observed("push", {"speed": 0.5}, False)) is False

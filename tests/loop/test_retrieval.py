@@ -12,7 +12,11 @@ from service.loop.retrieval import (
 
 def test_confidence_tiers_follow_the_paper() -> None:
     assert [confidence_tier(c) for c in (0.85, 0.849, 0.6, 0.599)] == [
-        "HIGH", "MEDIUM", "MEDIUM", "LOW"]
+        "HIGH",
+        "MEDIUM",
+        "MEDIUM",
+        "LOW",
+    ]
 
 
 def test_score_multiplies_its_factors() -> None:

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Set up ./.venv with every extra and run lint, types and the tests on SQLite and PostgreSQL.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/venv.sh
+physmem_venv "all"
+
+export HF_HUB_OFFLINE=1
+export PHYSMEM_TEST_POSTGRES_URL="${PHYSMEM_TEST_POSTGRES_URL:-postgresql+psycopg://postgres@127.0.0.1:5432/test}"
+
+postgres_up() {
+  .venv/bin/python - <<'PY'
+import os, sys
+import psycopg
+url = os.environ["PHYSMEM_TEST_POSTGRES_URL"].replace("postgresql+psycopg://", "postgresql://")
+try:
+    psycopg.connect(url, connect_timeout=3).close()
+except Exception:
+    sys.exit(1)
+PY
+}
+
+if postgres_up; then
+  export PHYSMEM_REQUIRE_POSTGRES=1
+elif command -v pg_ctlcluster >/dev/null 2>&1 && [ -d /etc/postgresql ]; then
+  echo "physmem: PostgreSQL is down; starting it" >&2
+  for version in $(ls /etc/postgresql); do
+    pg_ctlcluster --skip-systemctl-redirect "$version" main start || true
+  done
+  for _ in $(seq 1 30); do postgres_up && break; sleep 1; done
+  postgres_up || { echo "physmem: PostgreSQL is installed but would not start" >&2; exit 1; }
+  export PHYSMEM_REQUIRE_POSTGRES=1
+else
+  echo "################################################################" >&2
+  echo "# physmem: NO PostgreSQL INSTALLED: the PostgreSQL tests SKIP  #" >&2
+  echo "################################################################" >&2
+fi
+
+.venv/bin/ruff check service clients migrations tests
+.venv/bin/mypy
+# pytest exits 5 when it collects nothing; set -e turns that into a failure too.
+.venv/bin/pytest "$@"

@@ -1,0 +1,79 @@
+"""The console: keys, export and import, consolidate, openapi."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from service.settings import Settings
+from tests.conftest import ADMIN, Api
+
+
+def physmem(settings: Settings, *args: str) -> subprocess.CompletedProcess[str]:
+    env = {
+        "PATH": "/usr/bin:/bin",
+        "PHYSMEM_DATABASE_URL": settings.resolved_database_url(),
+        "PHYSMEM_ADMIN_KEY": ADMIN,
+    }
+    return subprocess.run(
+        [sys.executable, "-m", "service", *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=env,
+        check=False,
+    )
+
+
+def test_keys_create_list_revoke(api: Api, app_settings: Settings) -> None:
+    api.space()
+    made = physmem(app_settings, "keys", "create", "--role", "robot", "--space", "lab")
+    assert made.returncode == 0, made.stderr
+    key = json.loads(made.stdout)
+    assert key["role"] == "robot"
+    assert key["spaces"] == ["lab"]
+    robot = api.as_key(key["key"])
+    assert robot.get("/v1/spaces/lab/context").status_code == 200
+    listed = physmem(app_settings, "keys", "list").stdout
+    assert key["id"] in listed
+    assert key["key"] not in listed
+    assert physmem(app_settings, "keys", "revoke", key["id"]).returncode == 0
+    assert physmem(app_settings, "keys", "revoke", key["id"]).returncode == 1
+
+
+def test_export_then_import(api: Api, app_settings: Settings, tmp_path: Path) -> None:
+    api.space("a")
+    api.space("b")
+    api.post("/v1/spaces/a/principles", json={"type": "AVOID", "statement": "Avoid it."})
+    exported = physmem(app_settings, "export", "a")
+    assert exported.returncode == 0, exported.stderr
+    prior = tmp_path / "prior.json"
+    prior.write_text(exported.stdout)
+    imported = physmem(app_settings, "import", "b", str(prior))
+    assert imported.returncode == 0, imported.stderr
+    assert json.loads(imported.stdout)["principles"] == 1
+    assert api.get("/v1/spaces/b/principles").json()["items"][0]["statement"] == "Avoid it."
+    missing = physmem(app_settings, "export", "nowhere")
+    assert missing.returncode == 1
+    assert "no space" in missing.stderr
+
+
+def test_consolidate_and_openapi(api: Api, app_settings: Settings) -> None:
+    api.space()
+    report = physmem(app_settings, "consolidate", "lab")
+    assert report.returncode == 0
+    assert json.loads(report.stdout)["trigger"] == "manual"
+    spec = physmem(app_settings, "openapi")
+    assert yaml.safe_load(spec.stdout)["info"]["title"] == "PhysMem"
+
+
+@pytest.mark.parametrize("database_url", ["sqlite"], indirect=True)
+def test_migrate_creates_the_schema(settings: Settings) -> None:
+    done = physmem(settings, "migrate")
+    assert done.returncode == 0
+    assert "migrated to head" in done.stderr
