@@ -1489,7 +1489,9 @@ paths:
       tags:
       - memory
       summary: Consolidate Space
-      description: Run one consolidation cycle now and answer its report.
+      description: 'Run one consolidation cycle now and answer its report. The cycle manages its own
+
+        transactions, so this route holds none while it runs.'
       operationId: consolidateSpace
       security:
       - HTTPBearer: []
@@ -1527,6 +1529,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '404':
           description: No such space or record
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '409':
+          description: Conflicts with what is stored
           content:
             application/json:
               schema:
@@ -3056,6 +3064,11 @@ components:
           minimum: 0.0
           title: Initial Confidence
           default: 0.5
+        hypothesis_ttl_episodes:
+          type: integer
+          minimum: 1.0
+          title: Hypothesis Ttl Episodes
+          default: 100
         resonance:
           type: boolean
           title: Resonance
@@ -3224,6 +3237,12 @@ components:
             minimum: 0.0
           - type: 'null'
           title: Initial Confidence
+        hypothesis_ttl_episodes:
+          anyOf:
+          - type: integer
+            minimum: 1.0
+          - type: 'null'
+          title: Hypothesis Ttl Episodes
         resonance:
           anyOf:
           - type: boolean

@@ -16,6 +16,9 @@ from service.api.middleware import BodyLimit, RequestMetrics
 from service.db.engine import build_engine
 from service.db.migrate import head_revision
 from service.db.session import Database
+from service.jobs import scheduler as scheduler_module
+from service.jobs.consolidation import Consolidator
+from service.jobs.locks import SpaceLocks
 from service.metrics import Metrics
 from service.operations import keys as key_operations
 from service.operations.keys import Authenticator
@@ -47,19 +50,33 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings()
     database = Database(build_engine(settings))
     metrics = Metrics()
+    consolidator = Consolidator(
+        database, SpaceLocks(database.engine, settings.data_dir / "locks"), metrics
+    )
     runtime = Runtime(
         settings=settings,
         database=database,
         authenticator=Authenticator(database),
         metrics=metrics,
+        consolidator=consolidator,
         head_revision=head_revision(),
     )
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         bootstrap_admin(runtime)
-        yield
-        database.dispose()
+        scheduler = (
+            scheduler_module.start(consolidator, settings.scheduler_tick_seconds)
+            if settings.scheduler
+            else None
+        )
+        try:
+            yield
+        finally:
+            if scheduler is not None:
+                # A cycle cut short leaves nothing half-written: it commits once, at its end.
+                scheduler.shutdown(wait=False)
+            database.dispose()
 
     app = FastAPI(title="PhysMem", version=__version__, description=DESCRIPTION, lifespan=lifespan)
     app.state.runtime = runtime

@@ -66,12 +66,23 @@ def render_openapi(spec: dict[str, object]) -> str:
 
 
 def consolidate(args: argparse.Namespace, settings: Settings) -> int:
-    from service.operations.consolidation import consolidate as run
+    from service.jobs.consolidation import Consolidator
+    from service.jobs.locks import SpaceLocks
+    from service.metrics import Metrics
+    from service.operations.consolidation import authorize
+    from service.schemas.report import ConsolidationReportRead
 
     database = _database(settings)
-    with database.unit_of_work() as session:
-        report = run(session, CONSOLE, args.space)
-    print(report.model_dump_json(indent=2))
+    with database.unit_of_work(write=False) as session:
+        space = authorize(session, CONSOLE, args.space)
+        space_id, name = space.id, space.name
+    locks = SpaceLocks(database.engine, settings.data_dir / "locks")
+    report = Consolidator(database, locks, Metrics()).run_now(space_id, name)
+    print(
+        ConsolidationReportRead.model_validate(report, from_attributes=True).model_dump_json(
+            indent=2
+        )
+    )
     return 0
 
 

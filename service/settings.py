@@ -23,6 +23,7 @@ class Settings(BaseSettings):
     reflection: Literal["induction", "openai"] = "induction"
     embedder: Literal["hashing", "minilm"] = "hashing"
     scheduler: bool = Field(default=True, description="Run background consolidation in-process")
+    scheduler_tick_seconds: float = Field(default=5.0, gt=0)
     log_level: str = "INFO"
 
     def resolved_database_url(self) -> str:

@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session
 
 from service.auth import Principal
 from service.db.session import Database
+from service.jobs.consolidation import Consolidator
 from service.metrics import Metrics
 from service.operations.keys import Authenticator
 from service.schemas.common import ErrorBody
@@ -26,6 +27,7 @@ class Runtime:
     database: Database
     authenticator: Authenticator
     metrics: Metrics
+    consolidator: Consolidator
     head_revision: str | None
 
 

@@ -31,14 +31,15 @@ def get_context(
     return context.build(db, who, space, k, action_type, q, state)
 
 
-@router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404))
-def consolidate_space(
-    space: str, db: SessionDep, who: PrincipalDep, state: RuntimeDep
-) -> ConsolidationReportRead:
-    """Run one consolidation cycle now and answer its report."""
-    report = consolidation.consolidate(db, who, space)
-    state.metrics.consolidations.inc(space=space, trigger="manual")
-    return report
+@router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404, 409))
+def consolidate_space(space: str, who: PrincipalDep, state: RuntimeDep) -> ConsolidationReportRead:
+    """Run one consolidation cycle now and answer its report. The cycle manages its own
+    transactions, so this route holds none while it runs."""
+    with state.database.unit_of_work(write=False) as session:
+        found = consolidation.authorize(session, who, space)
+        space_id, name = found.id, found.name
+    report = state.consolidator.run_now(space_id, name)
+    return ConsolidationReportRead.model_validate(report, from_attributes=True)
 
 
 @router.get("/stats", operation_id="getStats", responses=errors(403, 404))

@@ -1,0 +1,1 @@
+"""Background work: consolidation runs off the request path, one at a time per space."""

@@ -3,8 +3,10 @@ experience (``matches``), and if so, did the outcome agree with it (``consistent
 
 from __future__ import annotations
 
+import hashlib
 import json
-from collections.abc import Mapping
+import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
@@ -83,3 +85,32 @@ def consistent(rule: RuleView, observed: Observed) -> bool | None:
     if expected is None:
         return None
     return observed.success == (expected == "success")
+
+
+def fingerprint(
+    type_: str,
+    actions: Sequence[str],
+    when: Mapping[str, Any] | None,
+    expect: str | None,
+    arms: Sequence[Mapping[str, Any]] = (),
+) -> str:
+    """Equal for rules that say the same thing: same type, actions, predicate and expectation."""
+    text = json.dumps(
+        [
+            type_,
+            sorted(set(actions)),
+            canonical(dict(when or {})),
+            expect,
+            sorted(canonical(dict(a.get("when") or {})) + str(a.get("expect")) for a in arms),
+        ],
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+_COUNTS = re.compile(r"\([^)]*\)|[^a-z0-9_ ]+")
+
+
+def statement_key(statement: str) -> str:
+    """A statement without its counts and punctuation, to spot near-identical drafts."""
+    return " ".join(_COUNTS.sub(" ", statement.lower()).split())

@@ -24,5 +24,8 @@ class Space(Base):
     last_consolidated_episode: Mapped[int] = mapped_column(Integer, default=0)
     pending_surprises: Mapped[int] = mapped_column(Integer, default=0)
     last_surprise_at: Mapped[datetime | None]
+    # The newest experience the last consolidation cycle read, and when it ran.
+    consolidated_through: Mapped[int] = mapped_column(Integer, default=0)
+    last_consolidated_at: Mapped[datetime | None]
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     updated_at: Mapped[datetime] = mapped_column(default=utcnow, onupdate=utcnow)

@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-import hashlib
-import json
 from datetime import datetime
 from typing import Any
 
-from physmem_client.predicates import canonical
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.errors import Conflict, Invalid, NotFound
 from service.loop.retrieval import confidence_tier, recent_resonance
-from service.loop.rules import Arm, RuleView, matcher_for
+from service.loop.rules import Arm, RuleView, fingerprint, matcher_for
 from service.models import Rule, RuleChange, Space
 from service.operations.common import (
     decode_cursor,
@@ -34,26 +31,6 @@ TIER_STATUSES = {
 }
 DEFAULT_STATUS = {"hypothesis": "testing", "principle": "active"}
 DEFAULT_CONFIDENCE = {"hypothesis": 0.5, "principle": 0.8}
-
-
-def fingerprint(
-    type_: str,
-    actions: list[str],
-    when: dict[str, Any],
-    expect: str | None,
-    arms: list[dict[str, Any]],
-) -> str:
-    text = json.dumps(
-        [
-            type_,
-            sorted(set(actions)),
-            canonical(when),
-            expect,
-            sorted(canonical(a.get("when")) + str(a.get("expect")) for a in arms),
-        ],
-        separators=(",", ":"),
-    )
-    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def read(rule: Rule) -> RuleRead:

@@ -1,0 +1,1 @@
+"""Hypothesis drafters: given a cluster of experiences, propose typed, testable rules."""

@@ -3,7 +3,7 @@ from __future__ import annotations
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
-from sqlalchemy import case, delete, func, select
+from sqlalchemy import case, delete, func, or_, select, update
 from sqlalchemy.orm import Session
 
 from service.models import Experience
@@ -75,6 +75,42 @@ class ExperienceRepository:
             ).where(Experience.space_id == space_id)
         ).one()
         return int(total), int(folded)
+
+    def newest_id(self, space_id: int) -> int:
+        found = self.session.scalar(
+            select(func.max(Experience.id)).where(Experience.space_id == space_id)
+        )
+        return int(found or 0)
+
+    def for_cycle(self, space_id: int, after: int, limit: int) -> Sequence[Experience]:
+        """What a consolidation cycle reads: experiences newer than ``after`` (to attribute)
+        and every unfolded one (to cluster), oldest first."""
+        return self.session.scalars(
+            select(Experience)
+            .where(
+                Experience.space_id == space_id,
+                or_(Experience.id > after, Experience.folded.is_(False)),
+            )
+            .order_by(Experience.id.desc())
+            .limit(limit)
+        ).all()[::-1]
+
+    def fold(self, space_id: int, rule_id: str, ids: Collection[int]) -> int:
+        folded = 0
+        chunk = sorted(ids)
+        for start in range(0, len(chunk), 500):
+            result = self.session.execute(
+                update(Experience)
+                .where(
+                    Experience.space_id == space_id,
+                    Experience.id.in_(chunk[start : start + 500]),
+                    Experience.folded.is_(False),
+                )
+                .values(folded=True, folded_into=rule_id)
+                .execution_options(synchronize_session=False)
+            )
+            folded += int(result.rowcount)  # type: ignore[attr-defined]
+        return folded
 
     def counts_all_spaces(self) -> list[tuple[int, int]]:
         rows = self.session.execute(

@@ -16,6 +16,12 @@ class RuleRepository:
     def __init__(self, session: Session) -> None:
         self.session = session
 
+    def locked(self, ids: Collection[str]) -> dict[str, Rule]:
+        if not ids:
+            return {}
+        rows = self.session.scalars(select(Rule).where(Rule.id.in_(ids)).with_for_update())
+        return {rule.id: rule for rule in rows}
+
     def get(self, space_id: int, rule_id: str, *, lock: bool = False) -> Rule | None:
         query = select(Rule).where(Rule.space_id == space_id, Rule.id == rule_id)
         if lock:
@@ -60,6 +66,13 @@ class RuleRepository:
                 Rule.space_id == space_id, tuple_(Rule.tier, Rule.status).in_(SERVED)
             )
         ).all()
+
+    def under_verification(self, space_id: int) -> Sequence[Rule]:
+        """Hypotheses under test and active principles: what a cycle attributes."""
+        return self.served(space_id)
+
+    def statements(self, space_id: int) -> list[str]:
+        return list(self.session.scalars(select(Rule.statement).where(Rule.space_id == space_id)))
 
     def by_ids(self, space_id: int, ids: Collection[str]) -> Sequence[Rule]:
         if not ids:

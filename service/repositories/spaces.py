@@ -3,7 +3,7 @@ from __future__ import annotations
 from collections.abc import Collection, Sequence
 from datetime import datetime
 
-from sqlalchemy import select, update
+from sqlalchemy import case, select, update
 from sqlalchemy.orm import Session
 
 from service.models import Space
@@ -57,12 +57,22 @@ class SpaceRepository:
         number = self.session.scalar(select(Space.episodes_ended).where(Space.id == space_id))
         return int(number or 0)
 
-    def mark_consolidated(self, space_id: int, episode: int, surprises_seen: int) -> None:
+    def mark_consolidated(
+        self, space_id: int, episode: int, surprises_seen: int, through: int, at: datetime
+    ) -> None:
+        # Surprises recorded while the cycle ran stay pending for the next one.
+        left = Space.pending_surprises - surprises_seen
         self.session.execute(
             update(Space)
             .where(Space.id == space_id)
             .values(
                 last_consolidated_episode=episode,
-                pending_surprises=Space.pending_surprises - surprises_seen,
+                pending_surprises=case((left < 0, 0), else_=left),
+                consolidated_through=case(
+                    (Space.consolidated_through > through, Space.consolidated_through),
+                    else_=through,
+                ),
+                last_consolidated_at=at,
             )
+            .execution_options(synchronize_session=False)
         )

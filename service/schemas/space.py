@@ -39,6 +39,7 @@ class SpaceConfig(Strict):
     demote_window: int = Field(default=5, ge=1)
     demote_contradictions: int = Field(default=3, ge=1)
     initial_confidence: float = Field(default=0.5, ge=0, le=1)
+    hypothesis_ttl_episodes: int = Field(default=100, ge=1)
     resonance: bool = True
     verification: bool = True
     forgetting: bool = True
@@ -71,6 +72,7 @@ class SpaceConfigPatch(Strict):
     demote_window: int | None = Field(default=None, ge=1)
     demote_contradictions: int | None = Field(default=None, ge=1)
     initial_confidence: float | None = Field(default=None, ge=0, le=1)
+    hypothesis_ttl_episodes: int | None = Field(default=None, ge=1)
     resonance: bool | None = None
     verification: bool | None = None
     forgetting: bool | None = None

@@ -1,0 +1,181 @@
+"""One consolidation cycle over plain data: attribute, judge, fold, cluster, draft.
+
+The caller fetches rules and experiences and stores what comes back; nothing here touches a
+database, so every rule of the loop can be tested with a handful of values.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from service.loop.attribution import Record, attribute
+from service.loop.clustering import cluster
+from service.loop.rules import Observed, RuleView, consistent, fingerprint
+from service.loop.verification import (
+    Thresholds,
+    Verdict,
+    demoted,
+    judge_hypothesis,
+    judge_principle,
+)
+from service.reflection.base import Brief, Case, Draft
+
+
+@dataclass(frozen=True, slots=True)
+class CycleSettings:
+    thresholds: Thresholds = field(default_factory=Thresholds)
+    cluster_min_size: int = 2
+    cluster_similarity: float = 0.6
+    hypotheses_per_cluster: int = 2
+    initial_confidence: float = 0.5
+    hypothesis_ttl_episodes: int = 100
+    resonance: bool = True
+    verification: bool = True
+    folding: bool = True
+    episodic: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class Held:
+    """A rule as the cycle sees it."""
+
+    view: RuleView
+    record: Record
+    attributed_through: int
+    pinned: bool
+    created_episode: int
+
+
+@dataclass(frozen=True, slots=True)
+class Stored:
+    case: Case
+    surprise: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Judged:
+    id: str
+    record: Record
+    attributed_through: int
+    verdict: Verdict
+    fold: tuple[int, ...] = ()
+
+
+@dataclass
+class Outcome:
+    judged: list[Judged] = field(default_factory=list)
+    drafts: list[Draft] = field(default_factory=list)
+    clusters: int = 0
+    drafted_from: int = 0
+
+    def count(self, verdict: Verdict) -> int:
+        return sum(1 for j in self.judged if j.verdict is verdict)
+
+    @property
+    def folded(self) -> set[int]:
+        return {eid for j in self.judged for eid in j.fold}
+
+
+Embed = Callable[[Sequence[Case]], NDArray[np.float32]]
+DraftFn = Callable[[Brief], list[Draft]]
+
+
+def judge(
+    held: Sequence[Held], experiences: Sequence[Stored], episode: int, settings: CycleSettings
+) -> list[Judged]:
+    """Attribute every new matching experience to each rule, then decide its tier."""
+    t = settings.thresholds
+    judged: list[Judged] = []
+    newest = max((s.case.id for s in experiences), default=0)
+    for rule in held:
+        verdicts: list[tuple[int, bool]] = []
+        for stored in experiences:
+            if stored.case.id <= rule.attributed_through:
+                continue
+            observed = Observed(stored.case.action_type, stored.case.state, stored.case.success)
+            ok = consistent(rule.view, observed)
+            if ok is not None:
+                verdicts.append((stored.case.id, ok))
+        record = attribute(rule.record, verdicts, t.demote_window)
+        through = max(rule.attributed_through, newest)
+        verdict = Verdict.KEEP
+        if rule.view.tier == "hypothesis":
+            verdict = judge_hypothesis(record, t) if rule.view.verifiable else Verdict.KEEP
+            if verdict is Verdict.KEEP and episode - rule.created_episode > (
+                settings.hypothesis_ttl_episodes
+            ):
+                verdict = Verdict.REFUTE  # expired untested or undecided
+        elif settings.verification and not rule.pinned:
+            verdict = judge_principle(record, t)
+        if verdict is Verdict.DEMOTE:
+            record = demoted(record, t, settings.initial_confidence)
+        fold: tuple[int, ...] = ()
+        if settings.folding:
+            agreeing = tuple(eid for eid, ok in verdicts if ok)
+            if verdict is Verdict.PROMOTE:
+                fold = tuple(dict.fromkeys((*record.evidence, *agreeing)))
+            elif rule.view.tier == "principle" and verdict is Verdict.KEEP:
+                fold = agreeing
+        if verdicts or verdict is not Verdict.KEEP or through != rule.attributed_through:
+            judged.append(Judged(rule.view.id, record, through, verdict, fold))
+    return judged
+
+
+def draft(
+    experiences: Sequence[Stored],
+    fresh_after: int,
+    embed: Embed,
+    make: DraftFn,
+    task: dict[str, object],
+    statements: Sequence[str],
+    fingerprints: frozenset[str],
+    settings: CycleSettings,
+    folded: set[int],
+) -> tuple[int, int, list[Draft]]:
+    """Cluster the unexplained experiences and draft from the clusters with news in them.
+
+    Returns (clusters, clusters drafted from, drafts). A cluster has news when it holds a
+    surprise recorded since the last cycle; with the resonance filter off, every cluster does.
+    """
+    pool = [s for s in experiences if s.case.id not in folded]
+    if not settings.episodic or len(pool) < settings.cluster_min_size:
+        return 0, 0, []
+    vectors = embed([s.case for s in pool])
+    groups = [
+        g
+        for g in cluster(vectors, settings.cluster_similarity)
+        if len(g) >= settings.cluster_min_size
+    ]
+    population = [s.case for s in pool]
+    drafts: list[Draft] = []
+    used = 0
+    known_prints = set(fingerprints)
+    known_statements = list(statements)
+    for group in groups:
+        members = [pool[i] for i in group]
+        news = any(m.surprise and m.case.id > fresh_after for m in members)
+        if settings.resonance and not news:
+            continue
+        used += 1
+        brief = Brief(
+            cluster=[m.case for m in members],
+            population=population,
+            task=task,
+            existing_statements=known_statements,
+            existing_fingerprints=frozenset(known_prints),
+            limit=settings.hypotheses_per_cluster,
+            min_support=settings.thresholds.promote_support,
+            min_purity=settings.thresholds.promote_accuracy,
+        )
+        for made in make(brief):
+            printed = fingerprint(made.type, made.actions, made.when, made.expect)
+            if printed in known_prints:
+                continue
+            known_prints.add(printed)
+            known_statements.append(made.statement)
+            drafts.append(made)
+    return len(groups), used, drafts

@@ -1,0 +1,62 @@
+"""Promotion, refutation and demotion: what a rule's record means for its tier."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+
+from service.loop.attribution import Record
+
+
+class Verdict(StrEnum):
+    KEEP = "keep"
+    PROMOTE = "promote"
+    REFUTE = "refute"
+    DEMOTE = "demote"
+
+
+@dataclass(frozen=True, slots=True)
+class Thresholds:
+    promote_confidence: float = 0.8
+    promote_support: int = 3
+    promote_accuracy: float = 0.85
+    refute_confidence: float = 0.3
+    refute_contradictions: int = 2
+    demote_window: int = 5
+    demote_contradictions: int = 3
+
+
+def judge_hypothesis(record: Record, t: Thresholds) -> Verdict:
+    if (
+        record.confidence >= t.promote_confidence
+        and record.support >= t.promote_support
+        and record.accuracy >= t.promote_accuracy
+        and record.contradictions_in(t.demote_window) < t.demote_contradictions
+    ):
+        return Verdict.PROMOTE
+    if record.confidence <= t.refute_confidence and record.contradict >= t.refute_contradictions:
+        return Verdict.REFUTE
+    return Verdict.KEEP
+
+
+def judge_principle(record: Record, t: Thresholds) -> Verdict:
+    """A principle falls back to working memory when it reaches the refutation line, or as
+    soon as enough of its last matching experiences contradict it (stale knowledge)."""
+    if record.confidence <= t.refute_confidence and record.contradict >= t.refute_contradictions:
+        return Verdict.DEMOTE
+    if record.contradictions_in(t.demote_window) >= t.demote_contradictions:
+        return Verdict.DEMOTE
+    return Verdict.KEEP
+
+
+def demoted(record: Record, t: Thresholds, initial_confidence: float) -> Record:
+    """A demoted rule starts over in working memory below the promotion line; its counts and
+    its recent window stay, so it is not served while it keeps failing."""
+    ceiling = min(initial_confidence, t.promote_confidence - 0.1)
+    return Record(
+        confidence=min(record.confidence, ceiling),
+        support=record.support,
+        contradict=record.contradict,
+        recent=record.recent,
+        evidence=record.evidence,
+    )

@@ -1,0 +1,272 @@
+"""The `induction` drafter: offline, deterministic, no model.
+
+Per action type seen in the cluster it enumerates conditions on the cluster's features (`eq` per
+value, `empty`/`nonempty`/`contains` for lists, thresholds for numbers), scores each over every
+unfolded experience of that action, and keeps the most general condition that separates the
+outcome: the one that matches the most attempts with an outcome pure enough, while the attempts
+it does not match behave differently. Conjunctions of two conditions are tried only when no
+single one is pure. Verification then decides whether the draft holds.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from itertools import combinations
+from typing import Any
+
+from physmem_client.predicates import Matcher, compile_predicate
+
+from service.loop.rules import fingerprint, statement_key
+from service.reflection.base import Brief, Case, Draft
+
+MAX_VALUES = 12
+PAIR_POOL = 10
+# The attempts a condition leaves out must differ from those it matches by this much.
+SEPARATION = 0.25
+_SEQUENCE_HINTS = ("depend", "pending", "prereq", "remaining", "predecessor")
+_SPECIFICITY = {
+    "empty": 0,
+    "nonempty": 0,
+    "exists": 0,
+    "eq": 1,
+    "le": 1,
+    "ge": 1,
+    "in": 2,
+    "contains": 2,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class _Candidate:
+    conditions: tuple[dict[str, Any], ...]
+    matched: frozenset[int]
+    failed: int
+
+    @property
+    def when(self) -> dict[str, Any]:
+        if not self.conditions:
+            return {}
+        if len(self.conditions) == 1:
+            return dict(self.conditions[0])
+        return {"all": [dict(c) for c in self.conditions]}
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _conditions_for(key: str, values: Iterable[Any]) -> list[dict[str, Any]]:
+    found: list[dict[str, Any]] = []
+    scalars: list[Any] = []
+    numbers: list[float] = []
+    items: list[Any] = []
+    has_list = False
+    for value in values:
+        if isinstance(value, list):
+            has_list = True
+            items.extend(v for v in value if v is None or isinstance(v, str | bool | int | float))
+        elif _is_number(value):
+            numbers.append(float(value))
+        elif value is None or isinstance(value, str | bool):
+            scalars.append(value)
+    for value, _ in Counter(scalars).most_common(MAX_VALUES):
+        found.append({"key": key, "op": "eq", "value": value})
+    for number in sorted(set(numbers))[:MAX_VALUES]:
+        found.append({"key": key, "op": "le", "value": number})
+        found.append({"key": key, "op": "ge", "value": number})
+    if has_list:
+        found.append({"key": key, "op": "empty"})
+        found.append({"key": key, "op": "nonempty"})
+        for item, _ in Counter(items).most_common(MAX_VALUES):
+            found.append({"key": key, "op": "contains", "value": item})
+    return found
+
+
+def _features(cases: Sequence[Case]) -> dict[str, list[Any]]:
+    seen: dict[str, list[Any]] = {}
+    for case in cases:
+        for key, value in case.state.items():
+            if key == "action_type":
+                continue  # the rule's actions already say this
+            if isinstance(value, Mapping):
+                for sub, inner in value.items():
+                    if not isinstance(inner, Mapping | list):
+                        seen.setdefault(f"{key}.{sub}", []).append(inner)
+                continue
+            seen.setdefault(key, []).append(value)
+    return seen
+
+
+def _describe(condition: Mapping[str, Any]) -> str:
+    key, op, value = condition["key"], condition["op"], condition.get("value")
+    if op == "eq":
+        if isinstance(value, bool):
+            return f"{key} is {'true' if value else 'false'}"
+        if value is None:
+            return f"{key} is null"
+        return f"{key} is {value!r}" if isinstance(value, str) else f"{key} is {value:g}"
+    if op == "le":
+        return f"{key} is at most {value:g}"
+    if op == "ge":
+        return f"{key} is at least {value:g}"
+    if op == "empty":
+        return f"{key} is empty"
+    if op == "nonempty":
+        return f"{key} is non-empty"
+    return f"{key} contains {value!r}"
+
+
+def _is_sequence(conditions: Sequence[Mapping[str, Any]]) -> bool:
+    for condition in conditions:
+        key = str(condition["key"]).lower()
+        if any(hint in key for hint in _SEQUENCE_HINTS):
+            op, value = condition["op"], condition.get("value")
+            if op in ("nonempty", "contains") or (op == "eq" and value is False):
+                return True
+    return False
+
+
+class InductionDrafter:
+    name = "induction"
+
+    def draft(self, brief: Brief) -> list[Draft]:
+        drafts: list[Draft] = []
+        seen_prints = set(brief.existing_fingerprints)
+        seen_statements = {statement_key(s) for s in brief.existing_statements}
+        actions = Counter(case.action_type for case in brief.cluster)
+        for action, _ in actions.most_common():
+            population = [c for c in brief.population if c.action_type == action]
+            members = [c for c in brief.cluster if c.action_type == action]
+            for draft in self._for_action(action, members, population, brief):
+                printed = fingerprint(draft.type, draft.actions, draft.when, draft.expect)
+                key = statement_key(draft.statement)
+                if printed in seen_prints or key in seen_statements:
+                    continue
+                seen_prints.add(printed)
+                seen_statements.add(key)
+                drafts.append(draft)
+                if len(drafts) >= brief.limit:
+                    return drafts
+        return drafts
+
+    def _for_action(
+        self, action: str, members: Sequence[Case], population: Sequence[Case], brief: Brief
+    ) -> list[Draft]:
+        if len(population) < brief.min_support:
+            return []
+        outcome = {c.id: c.success for c in population}
+        member_ids = {c.id for c in members}
+        total_failed = sum(1 for ok in outcome.values() if not ok)
+        singles: list[_Candidate] = []
+        everything = _Candidate((), frozenset(outcome), total_failed)
+        # Without a condition only failure is news: an action that usually works is the default.
+        if total_failed * 2 > len(outcome) and self._accepts(
+            everything, outcome, total_failed, brief
+        ):
+            singles.append(everything)
+        else:
+            for key, values in _features(members).items():
+                for condition in _conditions_for(key, values):
+                    singles.append(self._score((condition,), population))
+        accepted = [
+            c
+            for c in singles
+            if self._accepts(c, outcome, total_failed, brief) and c.matched & member_ids
+        ]
+        if not accepted:
+            pool = sorted(
+                (c for c in singles if len(c.matched) >= brief.min_support),
+                key=lambda c: -abs(c.failed / len(c.matched) - 0.5),
+            )[:PAIR_POOL]
+            for left, right in combinations(pool, 2):
+                if left.conditions[0]["key"] == right.conditions[0]["key"]:
+                    continue
+                pair = self._score((*left.conditions, *right.conditions), population)
+                if self._accepts(pair, outcome, total_failed, brief) and pair.matched & member_ids:
+                    accepted.append(pair)
+        accepted.sort(key=self._generality)
+        chosen: list[_Candidate] = []
+        for candidate in accepted:
+            failing = candidate.failed * 2 > len(candidate.matched)
+            if any(
+                candidate.matched <= c.matched and failing == (c.failed * 2 > len(c.matched))
+                for c in chosen
+            ):
+                continue  # a more specific restatement of something already chosen
+            chosen.append(candidate)
+        return [self._write(action, c, outcome, total_failed) for c in chosen[: brief.limit]]
+
+    @staticmethod
+    def _score(conditions: tuple[dict[str, Any], ...], population: Sequence[Case]) -> _Candidate:
+        tests: list[Matcher] = [compile_predicate(c) for c in conditions]
+        matched = [c for c in population if all(test(c.state) for test in tests)]
+        return _Candidate(
+            conditions, frozenset(c.id for c in matched), sum(1 for c in matched if not c.success)
+        )
+
+    @staticmethod
+    def _accepts(
+        candidate: _Candidate, outcome: Mapping[int, bool], total_failed: int, brief: Brief
+    ) -> bool:
+        n = len(candidate.matched)
+        if n < brief.min_support:
+            return False
+        purity = max(candidate.failed, n - candidate.failed) / n
+        if purity < brief.min_purity:
+            return False
+        rest = len(outcome) - n
+        if not candidate.conditions:
+            return True
+        if rest == 0:
+            return False  # the condition always holds here: say it without one
+        failing = candidate.failed * 2 > n
+        rest_failed = total_failed - candidate.failed
+        rest_rate = rest_failed / rest if failing else (rest - rest_failed) / rest
+        return rest_rate <= purity - SEPARATION
+
+    @staticmethod
+    def _generality(candidate: _Candidate) -> tuple[int, int, int, str]:
+        specificity = sum(_SPECIFICITY.get(c["op"], 3) for c in candidate.conditions)
+        keys = ",".join(str(c["key"]) for c in candidate.conditions)
+        return (len(candidate.conditions), -len(candidate.matched), specificity, keys)
+
+    @staticmethod
+    def _write(
+        action: str, candidate: _Candidate, outcome: Mapping[int, bool], total_failed: int
+    ) -> Draft:
+        n = len(candidate.matched)
+        failing = candidate.failed * 2 > n
+        text = " and ".join(_describe(c) for c in candidate.conditions)
+        rest = len(outcome) - n
+        rest_failed = total_failed - candidate.failed
+        if failing:
+            k = candidate.failed
+            kind = "SEQUENCE" if _is_sequence(candidate.conditions) else "AVOID"
+            if not candidate.conditions:
+                statement = f"Avoid {action}: it failed in {k} of {n} attempts."
+            elif kind == "SEQUENCE":
+                statement = (
+                    f"Do what {action} depends on first: {action} while {text} failed ({k} of {n})."
+                )
+            else:
+                statement = f"Avoid {action} while {text} ({k} of {n} failed)."
+            expect = "failure"
+        else:
+            k = n - candidate.failed
+            kind, expect = "PREFER", "success"
+            statement = f"Prefer {action} when {text} ({k} of {n} succeeded)."
+
+        evidence = f"{k} of {n} matching {action} attempts {'failed' if failing else 'succeeded'}"
+        if rest:
+            evidence += f"; {rest_failed} of {rest} other {action} attempts failed"
+        return Draft(
+            type=kind,
+            statement=statement,
+            actions=(action,),
+            when=candidate.when,
+            expect=expect,
+            trigger_conditions=text or "always",
+            evidence=evidence + ".",
+        )
