@@ -11,7 +11,12 @@ EVIDENCE_KEPT = 500
 
 def updated_confidence(confidence: float, r_a: float) -> float:
     """The piecewise update: a clear agreement or disagreement moves confidence by up to 0.1,
-    a mixed round nudges it by 0.02 toward the side it leans."""
+    a mixed round nudges it by 0.02 toward the side it leans. Rounded to six places, so that
+    three clean rounds from 0.5 reach the 0.8 line instead of 0.7999999999999999."""
+    return round(_step(confidence, r_a), 6)
+
+
+def _step(confidence: float, r_a: float) -> float:
     if r_a >= 0.7:
         return min(1.0, confidence + 0.1 * r_a)
     if r_a <= 0.3:

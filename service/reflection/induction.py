@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+import math
 from itertools import combinations
 from typing import Any
 
@@ -25,7 +26,11 @@ MAX_VALUES = 12
 PAIR_POOL = 10
 # The attempts a condition leaves out must differ from those it matches by this much.
 SEPARATION = 0.25
-_SEQUENCE_HINTS = ("depend", "pending", "prereq", "remaining", "predecessor")
+# A condition that says "something must happen first" makes a failure rule a SEQUENCE.
+_PENDING = ("pending", "remaining", "prereq", "predecessor", "missing")
+_SATISFIED = ("satisf", "ready", "depend")
+# One-sided binomial test: how unlikely the matched failures (or successes) are by chance.
+ALPHA = 0.05
 _SPECIFICITY = {
     "empty": 0,
     "nonempty": 0,
@@ -121,11 +126,23 @@ def _describe(condition: Mapping[str, Any]) -> str:
 def _is_sequence(conditions: Sequence[Mapping[str, Any]]) -> bool:
     for condition in conditions:
         key = str(condition["key"]).lower()
-        if any(hint in key for hint in _SEQUENCE_HINTS):
-            op, value = condition["op"], condition.get("value")
-            if op in ("nonempty", "contains") or (op == "eq" and value is False):
-                return True
+        op, value = condition["op"], condition.get("value")
+        if any(hint in key for hint in _SATISFIED) and (
+                op == "empty" or (op == "eq" and value is False)):
+            return True
+        if any(hint in key for hint in _PENDING) and (
+                op in ("nonempty", "contains") or (op == "eq" and value is True)):
+            return True
     return False
+
+
+def _tail(k: int, n: int, p: float) -> float:
+    """P(X >= k) for X ~ Binomial(n, p)."""
+    if p <= 0.0:
+        return 0.0 if k > 0 else 1.0
+    if p >= 1.0:
+        return 1.0
+    return sum(math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(k, n + 1))
 
 
 class InductionDrafter:
@@ -176,15 +193,32 @@ class InductionDrafter:
             if self._accepts(c, outcome, total_failed, brief) and c.matched & member_ids
         ]
         if not accepted:
+            # Pair up the conditions that shift the outcome most against the base rate.
+            base = total_failed / len(outcome)
             pool = sorted(
-                (c for c in singles if len(c.matched) >= brief.min_support),
-                key=lambda c: -abs(c.failed / len(c.matched) - 0.5),
+                (
+                    c
+                    for c in singles
+                    if brief.min_support <= len(c.matched) < len(outcome)
+                ),
+                key=lambda c: min(
+                    _tail(c.failed, len(c.matched), base),
+                    _tail(len(c.matched) - c.failed, len(c.matched), 1 - base),
+                ),
             )[:PAIR_POOL]
-            for left, right in combinations(pool, 2):
-                if left.conditions[0]["key"] == right.conditions[0]["key"]:
-                    continue
+            pairs = [
+                (a, b)
+                for a, b in combinations(pool, 2)
+                if a.conditions[0]["key"] != b.conditions[0]["key"]
+            ]
+            # Many pairs are tried, so each must clear a stricter bar (Bonferroni).
+            alpha = ALPHA / max(1, len(pairs))
+            for left, right in pairs:
                 pair = self._score((*left.conditions, *right.conditions), population)
-                if self._accepts(pair, outcome, total_failed, brief) and pair.matched & member_ids:
+                if (
+                    self._accepts(pair, outcome, total_failed, brief, alpha)
+                    and pair.matched & member_ids
+                ):
                     accepted.append(pair)
         accepted.sort(key=self._generality)
         chosen: list[_Candidate] = []
@@ -208,7 +242,11 @@ class InductionDrafter:
 
     @staticmethod
     def _accepts(
-        candidate: _Candidate, outcome: Mapping[int, bool], total_failed: int, brief: Brief
+        candidate: _Candidate,
+        outcome: Mapping[int, bool],
+        total_failed: int,
+        brief: Brief,
+        alpha: float = ALPHA,
     ) -> bool:
         n = len(candidate.matched)
         if n < brief.min_support:
@@ -224,7 +262,11 @@ class InductionDrafter:
         failing = candidate.failed * 2 > n
         rest_failed = total_failed - candidate.failed
         rest_rate = rest_failed / rest if failing else (rest - rest_failed) / rest
-        return rest_rate <= purity - SEPARATION
+        if rest_rate > purity - SEPARATION:
+            return False
+        base = total_failed / len(outcome) if failing else 1 - total_failed / len(outcome)
+        hits = candidate.failed if failing else n - candidate.failed
+        return _tail(hits, n, base) < alpha
 
     @staticmethod
     def _generality(candidate: _Candidate) -> tuple[int, int, int, str]:
