@@ -51,6 +51,9 @@ def test_canonical_form_ignores_order() -> None:
     )
     assert canonical({"all": []}) == canonical({}) == canonical(None)
     assert canonical(a) != canonical({"key": "x", "op": "eq", "value": 1})
+    assert canonical({"key": "x", "op": "ge", "value": 3.0}) == canonical(
+        {"key": "x", "op": "ge", "value": 3}
+    )
 
 
 def test_keys_of_lists_every_key_read() -> None:

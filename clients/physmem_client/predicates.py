@@ -229,8 +229,15 @@ def _normalise(node: Predicate) -> Any:
     if "not" in node:
         return {"not": _normalise(node["not"])}
     if node.get("op") in _MEMBERSHIP:
-        return {**node, "value": sorted(node["value"], key=json.dumps)}
-    return {k: v for k, v in node.items() if not (k == "value" and v is None)}
+        return {**node, "value": sorted((_number(v) for v in node["value"]), key=json.dumps)}
+    return {k: _number(v) for k, v in node.items() if not (k == "value" and v is None)}
+
+
+def _number(value: Any) -> Any:
+    # 3 and 3.0 compare equal, so they must print alike.
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
 
 
 def keys_of(predicate: Predicate | None) -> set[str]:

@@ -65,7 +65,7 @@ def _is_number(value: object) -> bool:
 def _conditions_for(key: str, values: Iterable[Any]) -> list[dict[str, Any]]:
     found: list[dict[str, Any]] = []
     scalars: list[Any] = []
-    numbers: list[float] = []
+    numbers: list[int | float] = []
     items: list[Any] = []
     has_list = False
     for value in values:
@@ -73,7 +73,7 @@ def _conditions_for(key: str, values: Iterable[Any]) -> list[dict[str, Any]]:
             has_list = True
             items.extend(v for v in value if v is None or isinstance(v, str | bool | int | float))
         elif _is_number(value):
-            numbers.append(float(value))
+            numbers.append(value)
         elif value is None or isinstance(value, str | bool):
             scalars.append(value)
     for value, _ in Counter(scalars).most_common(MAX_VALUES):
