@@ -81,3 +81,45 @@ def truth(rule: dict[str, Any], blocking_matters: bool = True, samples: int = 30
         matched += 1
         agree += p_success if rule["expect"] == "success" else 1.0 - p_success
     return agree / matched if matched else 1.0
+
+
+def contradicts_blocking(items: list[dict[str, Any]]) -> int:
+    """Attempts that contradict "insert fails while blocked" once blocking stops mattering."""
+    return sum(1 for i in items if i["action"]["type"] == "insert"
+               and i["symbolic_state"]["target_blocked_by_colors"]
+               and not i["symbolic_state"]["lying"])
+
+
+def play(client: Any, space: str, world: World, number: int, consolidate: bool = True,
+         items: list[dict[str, Any]] | None = None) -> Any:
+    """Record one episode of the world, end it, and (optionally) consolidate."""
+    items = world.episode(number) if items is None else items
+    answer = client.post(f"/v1/spaces/{space}/experiences", json={"experiences": items})
+    assert answer.status_code in (200, 201), answer.text
+    ended = client.post(f"/v1/spaces/{space}/episodes/{number}/end", json={"success": True})
+    assert ended.status_code == 200, ended.text
+    if consolidate:
+        report = client.post(f"/v1/spaces/{space}/consolidate")
+        assert report.status_code == 200, report.text
+        return report.json()
+    return None
+
+
+def served_principles(client: Any, space: str) -> list[dict[str, Any]]:
+    answer = client.get(f"/v1/spaces/{space}/principles", params={"status": "active",
+                                                                  "limit": 500})
+    return list(answer.json()["items"])
+
+
+BLOCKED_STATE = {"action_type": "insert", "target_blocked_by_colors": ["red"], "lying": False,
+                 "color": "red", "progress": 0.5}
+
+
+def serves_blocked_rule(client: Any, space: str) -> bool:
+    """Whether the planner, about to insert into a blocked slot, is told a principle that
+    predicts failure for it."""
+    import json
+
+    context = client.get(f"/v1/spaces/{space}/context", params={
+        "action_type": "insert", "state": json.dumps(BLOCKED_STATE)}).json()
+    return any(p["expect"] == "failure" for p in context["principles"])

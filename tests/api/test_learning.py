@@ -1,0 +1,138 @@
+"""The loop over HTTP: hidden rules become served principles with nobody's help, and every
+mechanism switch changes behaviour as the paper's ablations describe."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from tests.conftest import Api
+from tests.synthetic import (
+    World,
+    contradicts_blocking,
+    play,
+    served_principles,
+    serves_blocked_rule,
+    truth,
+)
+
+
+def test_learns_the_hidden_rules_and_no_false_one(api: Api) -> None:
+    api.space("syn")
+    world = World(seed=3)
+    learned_at: dict[str, int] = {}
+    for episode in range(30):
+        play(api, "syn", world, episode)
+        for rule in served_principles(api, "syn"):
+            learned_at.setdefault(str(rule["when"]), episode)
+    served = served_principles(api, "syn")
+    whens = [p["when"] for p in served]
+    assert {"key": "target_blocked_by_colors", "op": "nonempty"} in whens
+    assert {"key": "lying", "op": "eq", "value": True} in whens
+    assert all(truth(p) >= 0.95 for p in served), [(p["statement"], truth(p)) for p in served]
+    # General, not one rule per blocker colour.
+    assert not any("contains" in str(p["when"]) for p in served)
+    assert max(learned_at.values()) <= 20, learned_at
+    stats = api.get("/v1/spaces/syn/stats").json()
+    assert stats["tiers"]["experiences_folded"] > 0
+    assert stats["reports"][-1]["trigger"] == "manual"
+
+
+def test_a_rule_is_dropped_soon_after_the_world_changes(api: Api) -> None:
+    api.space("syn")
+    world = World(seed=5)
+    for episode in range(20):
+        play(api, "syn", world, episode)
+    assert serves_blocked_rule(api, "syn")
+    world.blocking_matters = False
+    dropped_after = None
+    contradictions = 0
+    for episode in range(20, 50):
+        items = world.episode(episode)
+        contradictions += contradicts_blocking(items)
+        play(api, "syn", world, episode, items=items)
+        if not serves_blocked_rule(api, "syn"):
+            dropped_after = episode - 19
+            break
+    # demote_window 5 / demote_contradictions 3: a handful of contradictions, not dozens.
+    assert dropped_after is not None, "the stale principle is still served"
+    assert contradictions <= 6, contradictions
+    history = []
+    for rule in api.get("/v1/spaces/syn/hypotheses", params={"limit": 500}).json()["items"]:
+        if rule["when"] == {"key": "target_blocked_by_colors", "op": "nonempty"}:
+            history = api.get(f"/v1/spaces/syn/hypotheses/{rule['id']}/history").json()["items"]
+    assert "demote" in [h["change"] for h in history]
+
+
+def _learn(api: Api, episodes: int = 12, seed: int = 3, **config: Any) -> World:
+    api.space("syn", **config)
+    world = World(seed=seed)
+    for episode in range(episodes):
+        play(api, "syn", world, episode)
+    return world
+
+
+def test_without_verification_drafts_are_served_at_once(api: Api) -> None:
+    api.space("syn", verification=False)
+    report = play(api, "syn", World(seed=3), 0)
+    for episode in range(1, 4):
+        report = play(api, "syn", World(seed=3 + episode), episode)
+        if report["drafted"]:
+            break
+    principles = served_principles(api, "syn")
+    assert principles, "a draft should have gone straight to long-term memory"
+    assert all(p["support"] == 0 or p["source"] == "induction" for p in principles)
+    assert api.get("/v1/spaces/syn/hypotheses", params={"status": "testing"}).json()["items"] == []
+
+
+def test_with_verification_every_principle_was_tested_first(api: Api) -> None:
+    _learn(api, episodes=12)
+    principles = served_principles(api, "syn")
+    assert principles
+    for rule in principles:
+        history = api.get(f"/v1/spaces/syn/principles/{rule['id']}/history").json()["items"]
+        assert [h["change"] for h in history][:2] == ["draft", "promote"]
+        assert rule["support"] >= 3
+        assert rule["accuracy"] >= 0.85
+
+
+def test_without_resonance_every_cycle_drafts_from_every_cluster(api: Api) -> None:
+    _learn(api, episodes=3, resonance=False)
+    quiet = api.post("/v1/spaces/syn/consolidate").json()
+    assert quiet["details"]["clusters_with_news"] == quiet["clusters"] > 0
+    api.delete("/v1/spaces/syn")
+    _learn(api, episodes=3)
+    quiet = api.post("/v1/spaces/syn/consolidate").json()
+    assert quiet["details"]["clusters_with_news"] == 0
+
+
+def test_without_folding_experiences_stay_unfolded(api: Api) -> None:
+    _learn(api, folding=False)
+    assert served_principles(api, "syn")
+    assert api.get("/v1/spaces/syn/stats").json()["tiers"]["experiences_folded"] == 0
+
+
+def test_without_working_memory_hypotheses_are_not_served(api: Api) -> None:
+    api.space("syn", working_memory=False)
+    world = World(seed=3)
+    testing: list[dict[str, Any]] = []
+    for episode in range(15):
+        play(api, "syn", world, episode)
+        testing = api.get("/v1/spaces/syn/hypotheses", params={"status": "testing"}).json()
+        if testing["items"]:
+            break
+    assert testing["items"], "no hypothesis was drafted"
+    assert api.get("/v1/spaces/syn/context").json()["hypotheses"] == []
+
+
+def test_without_episodic_memory_nothing_is_learned(api: Api) -> None:
+    _learn(api, episodes=8, episodic=False)
+    assert served_principles(api, "syn") == []
+    assert api.get("/v1/spaces/syn/hypotheses").json()["items"] == []
+
+
+def test_without_forgetting_principles_keep_their_importance(api: Api) -> None:
+    _learn(api, episodes=20, forgetting=False)
+    assert all(p["importance"] == 1.0 for p in served_principles(api, "syn"))
+    api.delete("/v1/spaces/syn")
+    _learn(api, episodes=20)
+    assert any(p["importance"] < 1.0 for p in served_principles(api, "syn"))

@@ -1,0 +1,97 @@
+"""One cycle over plain data: which rules move, what gets folded, which clusters are drafted."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from service.embedding.hashing import embed_states
+from service.loop.attribution import Record
+from service.loop.cycle import CycleSettings, Held, Stored, draft, judge
+from service.loop.rules import RuleView, matcher_for
+from service.loop.verification import Verdict
+from service.reflection.base import Brief, Case, Draft
+from service.reflection.induction import InductionDrafter
+
+BLOCKED = {"key": "blocked", "op": "eq", "value": True}
+
+
+def held(tier: str = "hypothesis", confidence: float = 0.5, through: int = 0,
+         pinned: bool = False, created: int = 0, **record: Any) -> Held:
+    view = RuleView(id="r", tier=tier, type="AVOID", actions=frozenset({"insert"}),
+                    when=matcher_for(BLOCKED), expect="failure", confidence=confidence)
+    return Held(view, Record(confidence=confidence, **record), through, pinned, created)
+
+
+def stored(eid: int, success: bool, blocked: bool = True, surprise: bool = True,
+           action: str = "insert") -> Stored:
+    return Stored(Case(eid, action, {"blocked": blocked, "action_type": action}, success),
+                  surprise)
+
+
+def test_only_experiences_after_the_draft_count() -> None:
+    (judged,) = judge([held(through=2)], [stored(1, True), stored(2, True), stored(3, False)],
+                      episode=1, settings=CycleSettings())
+    assert (judged.record.support, judged.record.contradict) == (1, 0)
+    assert judged.attributed_through == 3
+
+
+def test_promotion_folds_the_supporting_experiences() -> None:
+    rule = held(confidence=0.7, support=2, evidence=(1, 2))
+    (judged,) = judge([rule], [stored(3, False), stored(4, False, blocked=False)], 1,
+                      CycleSettings())
+    assert judged.verdict is Verdict.PROMOTE
+    assert judged.fold == (1, 2, 3)
+    (unfolded,) = judge([rule], [stored(3, False)], 1, CycleSettings(folding=False))
+    assert unfolded.verdict is Verdict.PROMOTE
+    assert unfolded.fold == ()
+
+
+def test_principles_fold_what_they_explain_and_demote_when_stale() -> None:
+    principle = held(tier="principle", confidence=1.0, support=20)
+    (kept,) = judge([principle], [stored(1, False), stored(2, False)], 1, CycleSettings())
+    assert kept.verdict is Verdict.KEEP
+    assert kept.fold == (1, 2)
+    stale = [stored(i, True) for i in range(1, 4)]
+    (dropped,) = judge([principle], stale, 1, CycleSettings())
+    assert dropped.verdict is Verdict.DEMOTE
+    assert dropped.record.confidence == 0.5
+    (pinned,) = judge([held(tier="principle", confidence=1.0, pinned=True)], stale, 1,
+                      CycleSettings())
+    assert pinned.verdict is Verdict.KEEP
+    (unverified,) = judge([principle], stale, 1, CycleSettings(verification=False))
+    assert unverified.verdict is Verdict.KEEP
+
+
+def test_undecided_hypotheses_expire() -> None:
+    (expired,) = judge([held(created=0)], [], episode=101, settings=CycleSettings())
+    assert expired.verdict is Verdict.REFUTE
+    assert judge([held(created=0)], [], episode=100, settings=CycleSettings()) == []
+
+
+def _experiences() -> list[Stored]:
+    return ([stored(i, False, surprise=i > 10) for i in range(1, 13)]
+            + [stored(i, True, blocked=False, surprise=False) for i in range(13, 25)])
+
+
+def _draft(settings: CycleSettings, fresh_after: int) -> tuple[int, int, list[Draft]]:
+    calls: list[Brief] = []
+
+    def make(brief: Brief) -> list[Draft]:
+        calls.append(brief)
+        return InductionDrafter().draft(brief)
+
+    return draft(_experiences(), fresh_after, lambda cases: embed_states([c.state for c in cases]),
+                 make, {}, [], frozenset(), settings, set())
+
+
+def test_only_clusters_with_new_surprises_are_drafted() -> None:
+    clusters, used, drafts = _draft(CycleSettings(), fresh_after=10)
+    assert clusters == 2
+    assert used == 1  # the blocked cluster holds the new surprises; the free one holds none
+    assert [d.when for d in drafts] == [BLOCKED]
+    assert _draft(CycleSettings(), fresh_after=12)[1] == 0
+    assert _draft(CycleSettings(resonance=False), fresh_after=12)[1] == 2
+
+
+def test_without_episodic_memory_nothing_is_drafted() -> None:
+    assert _draft(CycleSettings(episodic=False), fresh_after=0) == (0, 0, [])
