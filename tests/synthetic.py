@@ -30,18 +30,29 @@ class World:
             action = rng.choice(["pick", "insert", "insert", "reorient"])
             blocked = rng.sample(["green", "red", "blue", "pink"], rng.choice([0, 0, 1, 2]))
             lying = rng.random() < 0.3
-            state = {"action_type": action, "target_blocked_by_colors": blocked,
-                     "lying": lying, "color": rng.choice(["red", "blue", "green"]),
-                     "progress": rng.choice([0.0, 0.25, 0.5, 0.75])}
+            state = {
+                "action_type": action,
+                "target_blocked_by_colors": blocked,
+                "lying": lying,
+                "color": rng.choice(["red", "blue", "green"]),
+                "progress": rng.choice([0.0, 0.25, 0.5, 0.75]),
+            }
             if action == "insert":
                 success = not (blocked and self.blocking_matters) and not lying
             elif action == "reorient":
                 success = True
             else:
                 success = rng.random() < 0.95
-            items.append({"client_id": f"ep{number}-s{step}", "episode": str(number),
-                          "step": step, "action": {"type": action, "text": f"{action}"},
-                          "outcome": {"success": success}, "symbolic_state": state})
+            items.append(
+                {
+                    "client_id": f"ep{number}-s{step}",
+                    "episode": str(number),
+                    "step": step,
+                    "action": {"type": action, "text": f"{action}"},
+                    "outcome": {"success": success},
+                    "symbolic_state": state,
+                }
+            )
         return items
 
 
@@ -64,16 +75,21 @@ def truth(rule: dict[str, Any], blocking_matters: bool = True, samples: int = 30
     agree = matched = 0.0
     for _ in range(samples):
         action = rng.choice(rule["actions"] or ["pick", "insert", "reorient"])
-        state = {"action_type": action,
-                 "target_blocked_by_colors": rng.sample(["green", "red", "blue", "pink"],
-                                                        rng.choice([0, 0, 1, 2])),
-                 "lying": rng.random() < 0.3, "color": rng.choice(["red", "blue", "green"]),
-                 "progress": rng.choice([0.0, 0.25, 0.5, 0.75])}
+        state = {
+            "action_type": action,
+            "target_blocked_by_colors": rng.sample(
+                ["green", "red", "blue", "pink"], rng.choice([0, 0, 1, 2])
+            ),
+            "lying": rng.random() < 0.3,
+            "color": rng.choice(["red", "blue", "green"]),
+            "progress": rng.choice([0.0, 0.25, 0.5, 0.75]),
+        }
         if not evaluate(rule["when"], state):
             continue
         if action == "insert":
-            p_success = float(not (state["target_blocked_by_colors"] and blocking_matters)
-                              and not state["lying"])
+            p_success = float(
+                not (state["target_blocked_by_colors"] and blocking_matters) and not state["lying"]
+            )
         elif action == "reorient":
             p_success = 1.0
         else:
@@ -85,13 +101,23 @@ def truth(rule: dict[str, Any], blocking_matters: bool = True, samples: int = 30
 
 def contradicts_blocking(items: list[dict[str, Any]]) -> int:
     """Attempts that contradict "insert fails while blocked" once blocking stops mattering."""
-    return sum(1 for i in items if i["action"]["type"] == "insert"
-               and i["symbolic_state"]["target_blocked_by_colors"]
-               and not i["symbolic_state"]["lying"])
+    return sum(
+        1
+        for i in items
+        if i["action"]["type"] == "insert"
+        and i["symbolic_state"]["target_blocked_by_colors"]
+        and not i["symbolic_state"]["lying"]
+    )
 
 
-def play(client: Any, space: str, world: World, number: int, consolidate: bool = True,
-         items: list[dict[str, Any]] | None = None) -> Any:
+def play(
+    client: Any,
+    space: str,
+    world: World,
+    number: int,
+    consolidate: bool = True,
+    items: list[dict[str, Any]] | None = None,
+) -> Any:
     """Record one episode of the world, end it, and (optionally) consolidate."""
     items = world.episode(number) if items is None else items
     answer = client.post(f"/v1/spaces/{space}/experiences", json={"experiences": items})
@@ -106,13 +132,17 @@ def play(client: Any, space: str, world: World, number: int, consolidate: bool =
 
 
 def served_principles(client: Any, space: str) -> list[dict[str, Any]]:
-    answer = client.get(f"/v1/spaces/{space}/principles", params={"status": "active",
-                                                                  "limit": 500})
+    answer = client.get(f"/v1/spaces/{space}/principles", params={"status": "active", "limit": 500})
     return list(answer.json()["items"])
 
 
-BLOCKED_STATE = {"action_type": "insert", "target_blocked_by_colors": ["red"], "lying": False,
-                 "color": "red", "progress": 0.5}
+BLOCKED_STATE = {
+    "action_type": "insert",
+    "target_blocked_by_colors": ["red"],
+    "lying": False,
+    "color": "red",
+    "progress": 0.5,
+}
 
 
 def serves_blocked_rule(client: Any, space: str) -> bool:
@@ -120,6 +150,8 @@ def serves_blocked_rule(client: Any, space: str) -> bool:
     predicts failure for it."""
     import json
 
-    context = client.get(f"/v1/spaces/{space}/context", params={
-        "action_type": "insert", "state": json.dumps(BLOCKED_STATE)}).json()
+    context = client.get(
+        f"/v1/spaces/{space}/context",
+        params={"action_type": "insert", "state": json.dumps(BLOCKED_STATE)},
+    ).json()
     return any(p["expect"] == "failure" for p in context["principles"])

@@ -23,6 +23,12 @@ def recent_resonance(recent: Sequence[bool]) -> float:
     return sum(recent) / len(recent) if recent else 1.0
 
 
+def failing(recent: Sequence[bool], window: int, contradictions: int) -> bool:
+    """A rule whose last matches mostly contradict it: a demoted principle that keeps failing
+    is not shown to the planner, not even as a hypothesis."""
+    return sum(1 for ok in recent[-window:] if not ok) >= contradictions
+
+
 def score(relevance: float, confidence: float, importance: float, recent: Sequence[bool]) -> float:
     return relevance * confidence * importance * recent_resonance(recent)
 

@@ -11,7 +11,14 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.embedding.hashing import similarity
 from service.errors import Invalid
-from service.loop.retrieval import Line, confidence_tier, estimate_tokens, prompt_block, score
+from service.loop.retrieval import (
+    Line,
+    confidence_tier,
+    estimate_tokens,
+    failing,
+    prompt_block,
+    score,
+)
 from service.loop.rules import RuleView, expectation
 from service.models import Rule
 from service.operations.common import config_of, space_for
@@ -42,7 +49,7 @@ def _applies(rule: RuleView, action_type: str | None, state: Mapping[str, Any] |
     return expectation(rule, action_type or next(iter(rule.actions), ""), state) is not None
 
 
-def _served(rule: Rule, relevance: float) -> ServedRule:
+def _served(rule: Rule, relevance: float, resonance: bool) -> ServedRule:
     return ServedRule(
         id=rule.id,
         tier=rule.tier,
@@ -54,18 +61,21 @@ def _served(rule: Rule, relevance: float) -> ServedRule:
         confidence=rule.confidence,
         confidence_tier=confidence_tier(rule.confidence),
         importance=rule.importance,
-        score=round(score(relevance, rule.confidence, rule.importance, rule.recent), 6),
+        score=round(
+            score(relevance, rule.confidence, rule.importance, rule.recent if resonance else ()),
+            6,
+        ),
     )
 
 
-def _rank(rules: Sequence[Rule], q: str | None, k: int) -> list[ServedRule]:
+def _rank(rules: Sequence[Rule], q: str | None, k: int, resonance: bool) -> list[ServedRule]:
     if k <= 0 or not rules:
         return []
     relevance = [1.0] * len(rules)
     if q:
         # An unrelated statement keeps a floor: it already passed the symbolic filter.
         relevance = [0.25 + 0.75 * float(s) for s in similarity(q, [r.statement for r in rules])]
-    served = [_served(rule, rel) for rule, rel in zip(rules, relevance, strict=True)]
+    served = [_served(r, rel, resonance) for r, rel in zip(rules, relevance, strict=True)]
     served.sort(key=lambda s: (-s.score, s.id))
     return served[:k]
 
@@ -87,9 +97,14 @@ def build(
     for rule in RuleRepository(session).served(space.id):
         if not _applies(view(rule), action_type, state):
             continue
-        (principles if rule.tier == "principle" else hypotheses).append(rule)
-    top = _rank(principles, q, config.principles_in_prompt if k is None else k)
-    testing = _rank(hypotheses, q, config.hypotheses_in_prompt if config.working_memory else 0)
+        if rule.tier == "principle":
+            principles.append(rule)
+        elif not failing(rule.recent, config.demote_window, config.demote_contradictions):
+            hypotheses.append(rule)
+    top = _rank(principles, q, config.principles_in_prompt if k is None else k, config.resonance)
+    testing = _rank(
+        hypotheses, q, config.hypotheses_in_prompt if config.working_memory else 0, config.resonance
+    )
     block = prompt_block(
         [Line(p.type, p.statement, p.confidence) for p in top],
         [Line(h.type, h.statement, h.confidence) for h in testing],

@@ -10,10 +10,10 @@ single one is pure. Verification then decides whether the draft holds.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-import math
 from itertools import combinations
 from typing import Any
 
@@ -128,10 +128,12 @@ def _is_sequence(conditions: Sequence[Mapping[str, Any]]) -> bool:
         key = str(condition["key"]).lower()
         op, value = condition["op"], condition.get("value")
         if any(hint in key for hint in _SATISFIED) and (
-                op == "empty" or (op == "eq" and value is False)):
+            op == "empty" or (op == "eq" and value is False)
+        ):
             return True
         if any(hint in key for hint in _PENDING) and (
-                op in ("nonempty", "contains") or (op == "eq" and value is True)):
+            op in ("nonempty", "contains") or (op == "eq" and value is True)
+        ):
             return True
     return False
 
@@ -196,11 +198,7 @@ class InductionDrafter:
             # Pair up the conditions that shift the outcome most against the base rate.
             base = total_failed / len(outcome)
             pool = sorted(
-                (
-                    c
-                    for c in singles
-                    if brief.min_support <= len(c.matched) < len(outcome)
-                ),
+                (c for c in singles if brief.min_support <= len(c.matched) < len(outcome)),
                 key=lambda c: min(
                     _tail(c.failed, len(c.matched), base),
                     _tail(len(c.matched) - c.failed, len(c.matched), 1 - base),

@@ -61,6 +61,12 @@ def test_a_rule_is_dropped_soon_after_the_world_changes(api: Api) -> None:
         if rule["when"] == {"key": "target_blocked_by_colors", "op": "nonempty"}:
             history = api.get(f"/v1/spaces/syn/hypotheses/{rule['id']}/history").json()["items"]
     assert "demote" in [h["change"] for h in history]
+    # Back in working memory, it is not offered as a hypothesis while it keeps failing.
+    context = api.get("/v1/spaces/syn/context", params={"action_type": "insert"}).json()
+    assert all(
+        h["when"] != {"key": "target_blocked_by_colors", "op": "nonempty"}
+        for h in context["hypotheses"]
+    )
 
 
 def _learn(api: Api, episodes: int = 12, seed: int = 3, **config: Any) -> World:

@@ -16,17 +16,20 @@ from service.loop.verification import (
 T = Thresholds()
 
 
-@pytest.mark.parametrize(("confidence", "r_a", "expected"), [
-    (0.5, 1.0, 0.6),      # clear agreement: +0.1 * r_a
-    (0.5, 0.7, 0.57),     # the edge of agreement
-    (0.95, 1.0, 1.0),     # capped at 1
-    (0.5, 0.0, 0.4),      # clear disagreement: -0.1 * (1 - r_a)
-    (0.5, 0.3, 0.43),     # the edge of disagreement
-    (0.05, 0.0, 0.0),     # floored at 0
-    (0.5, 0.6, 0.52),     # mixed, leaning right: +0.02
-    (0.5, 0.4, 0.48),     # mixed, leaning wrong: -0.02
-    (0.5, 0.5, 0.5),      # undecided
-])
+@pytest.mark.parametrize(
+    ("confidence", "r_a", "expected"),
+    [
+        (0.5, 1.0, 0.6),  # clear agreement: +0.1 * r_a
+        (0.5, 0.7, 0.57),  # the edge of agreement
+        (0.95, 1.0, 1.0),  # capped at 1
+        (0.5, 0.0, 0.4),  # clear disagreement: -0.1 * (1 - r_a)
+        (0.5, 0.3, 0.43),  # the edge of disagreement
+        (0.05, 0.0, 0.0),  # floored at 0
+        (0.5, 0.6, 0.52),  # mixed, leaning right: +0.02
+        (0.5, 0.4, 0.48),  # mixed, leaning wrong: -0.02
+        (0.5, 0.5, 0.5),  # undecided
+    ],
+)
 def test_piecewise_update(confidence: float, r_a: float, expected: float) -> None:
     assert updated_confidence(confidence, r_a) == pytest.approx(expected)
 

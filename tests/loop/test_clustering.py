@@ -15,11 +15,20 @@ def test_states_become_canonical_tokens() -> None:
 
 
 def test_hash_embedding_is_stable_across_processes() -> None:
-    code = ("from service.embedding.hashing import embed_states;"
-            "v = embed_states([{'a': 'x', 'b': [1]}]); print(int(v.nonzero()[1].sum()))")
-    runs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                           check=True, env={"PYTHONHASHSEED": seed}).stdout
-            for seed in ("1", "2")}
+    code = (
+        "from service.embedding.hashing import embed_states;"
+        "v = embed_states([{'a': 'x', 'b': [1]}]); print(int(v.nonzero()[1].sum()))"
+    )
+    runs = {
+        subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={"PYTHONHASHSEED": seed},
+        ).stdout
+        for seed in ("1", "2")
+    }
     assert len(runs) == 1
 
 

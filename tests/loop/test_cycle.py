@@ -15,30 +15,48 @@ from service.reflection.induction import InductionDrafter
 BLOCKED = {"key": "blocked", "op": "eq", "value": True}
 
 
-def held(tier: str = "hypothesis", confidence: float = 0.5, through: int = 0,
-         pinned: bool = False, created: int = 0, **record: Any) -> Held:
-    view = RuleView(id="r", tier=tier, type="AVOID", actions=frozenset({"insert"}),
-                    when=matcher_for(BLOCKED), expect="failure", confidence=confidence)
+def held(
+    tier: str = "hypothesis",
+    confidence: float = 0.5,
+    through: int = 0,
+    pinned: bool = False,
+    created: int = 0,
+    **record: Any,
+) -> Held:
+    view = RuleView(
+        id="r",
+        tier=tier,
+        type="AVOID",
+        actions=frozenset({"insert"}),
+        when=matcher_for(BLOCKED),
+        expect="failure",
+        confidence=confidence,
+    )
     return Held(view, Record(confidence=confidence, **record), through, pinned, created)
 
 
-def stored(eid: int, success: bool, blocked: bool = True, surprise: bool = True,
-           action: str = "insert") -> Stored:
-    return Stored(Case(eid, action, {"blocked": blocked, "action_type": action}, success),
-                  surprise)
+def stored(
+    eid: int, success: bool, blocked: bool = True, surprise: bool = True, action: str = "insert"
+) -> Stored:
+    return Stored(Case(eid, action, {"blocked": blocked, "action_type": action}, success), surprise)
 
 
 def test_only_experiences_after_the_draft_count() -> None:
-    (judged,) = judge([held(through=2)], [stored(1, True), stored(2, True), stored(3, False)],
-                      episode=1, settings=CycleSettings())
+    (judged,) = judge(
+        [held(through=2)],
+        [stored(1, True), stored(2, True), stored(3, False)],
+        episode=1,
+        settings=CycleSettings(),
+    )
     assert (judged.record.support, judged.record.contradict) == (1, 0)
     assert judged.attributed_through == 3
 
 
 def test_promotion_folds_the_supporting_experiences() -> None:
     rule = held(confidence=0.7, support=2, evidence=(1, 2))
-    (judged,) = judge([rule], [stored(3, False), stored(4, False, blocked=False)], 1,
-                      CycleSettings())
+    (judged,) = judge(
+        [rule], [stored(3, False), stored(4, False, blocked=False)], 1, CycleSettings()
+    )
     assert judged.verdict is Verdict.PROMOTE
     assert judged.fold == (1, 2, 3)
     (unfolded,) = judge([rule], [stored(3, False)], 1, CycleSettings(folding=False))
@@ -55,8 +73,9 @@ def test_principles_fold_what_they_explain_and_demote_when_stale() -> None:
     (dropped,) = judge([principle], stale, 1, CycleSettings())
     assert dropped.verdict is Verdict.DEMOTE
     assert dropped.record.confidence == 0.5
-    (pinned,) = judge([held(tier="principle", confidence=1.0, pinned=True)], stale, 1,
-                      CycleSettings())
+    (pinned,) = judge(
+        [held(tier="principle", confidence=1.0, pinned=True)], stale, 1, CycleSettings()
+    )
     assert pinned.verdict is Verdict.KEEP
     (unverified,) = judge([principle], stale, 1, CycleSettings(verification=False))
     assert unverified.verdict is Verdict.KEEP
@@ -69,8 +88,9 @@ def test_undecided_hypotheses_expire() -> None:
 
 
 def _experiences() -> list[Stored]:
-    return ([stored(i, False, surprise=i > 10) for i in range(1, 13)]
-            + [stored(i, True, blocked=False, surprise=False) for i in range(13, 25)])
+    return [stored(i, False, surprise=i > 10) for i in range(1, 13)] + [
+        stored(i, True, blocked=False, surprise=False) for i in range(13, 25)
+    ]
 
 
 def _draft(settings: CycleSettings, fresh_after: int) -> tuple[int, int, list[Draft]]:
@@ -80,8 +100,17 @@ def _draft(settings: CycleSettings, fresh_after: int) -> tuple[int, int, list[Dr
         calls.append(brief)
         return InductionDrafter().draft(brief)
 
-    return draft(_experiences(), fresh_after, lambda cases: embed_states([c.state for c in cases]),
-                 make, {}, [], frozenset(), settings, set())
+    return draft(
+        _experiences(),
+        fresh_after,
+        lambda cases: embed_states([c.state for c in cases]),
+        make,
+        {},
+        [],
+        frozenset(),
+        settings,
+        set(),
+    )
 
 
 def test_only_clusters_with_new_surprises_are_drafted() -> None:

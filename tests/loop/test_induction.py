@@ -16,15 +16,21 @@ def cases(n: int, seed: int = 0, rule: str = "blocked") -> list[Case]:
     made = []
     for i in range(n):
         blocked = rng.sample(["green", "red", "blue"], rng.choice([0, 0, 1, 2]))
-        state: dict[str, Any] = {"action_type": "insert", "blocked_by": blocked,
-                                 "colour": rng.choice(["red", "blue"]),
-                                 "deps_pending": rng.random() < 0.3, "layer": rng.choice([1, 2, 3])}
+        state: dict[str, Any] = {
+            "action_type": "insert",
+            "blocked_by": blocked,
+            "colour": rng.choice(["red", "blue"]),
+            "deps_pending": rng.random() < 0.3,
+            "layer": rng.choice([1, 2, 3]),
+        }
         if rule == "blocked":
             success = not blocked
         elif rule == "pair":
             # No single condition is pure: only conjunctions separate the failures.
-            success = not ((state["colour"] == "red" and state["layer"] == 3)
-                           or (state["colour"] == "blue" and state["layer"] == 1))
+            success = not (
+                (state["colour"] == "red" and state["layer"] == 3)
+                or (state["colour"] == "blue" and state["layer"] == 1)
+            )
         elif rule == "sequence":
             success = not state["deps_pending"]
         else:
@@ -34,17 +40,25 @@ def cases(n: int, seed: int = 0, rule: str = "blocked") -> list[Case]:
 
 
 def brief(population: list[Case], **kw: Any) -> Brief:
-    values: dict[str, Any] = {"cluster": population, "population": population, "task": {},
-                              "existing_statements": [], "existing_fingerprints": frozenset(),
-                              "limit": 2, **kw}
+    values: dict[str, Any] = {
+        "cluster": population,
+        "population": population,
+        "task": {},
+        "existing_statements": [],
+        "existing_fingerprints": frozenset(),
+        "limit": 2,
+        **kw,
+    }
     return Brief(**values)
 
 
 def test_nonempty_beats_one_rule_per_value() -> None:
     drafts = InductionDrafter().draft(brief(cases(60)))
     whens = [d.when for d in drafts]
-    assert whens[0] in ({"key": "blocked_by", "op": "nonempty"},
-                        {"key": "blocked_by", "op": "empty"})
+    assert whens[0] in (
+        {"key": "blocked_by", "op": "nonempty"},
+        {"key": "blocked_by", "op": "empty"},
+    )
     assert all(w.get("op") != "contains" for w in whens)
     avoid = next(d for d in drafts if d.type == "AVOID")
     assert avoid.when == {"key": "blocked_by", "op": "nonempty"}
@@ -61,10 +75,22 @@ def test_a_pair_only_when_no_single_condition_is_pure() -> None:
     drafts = InductionDrafter().draft(brief(cases(120, rule="pair"), limit=6))
     avoid = {canonical(d.when) for d in drafts if d.type == "AVOID"}
     assert avoid == {
-        canonical({"all": [{"key": "colour", "op": "eq", "value": "red"},
-                           {"key": "layer", "op": "ge", "value": 3}]}),
-        canonical({"all": [{"key": "colour", "op": "eq", "value": "blue"},
-                           {"key": "layer", "op": "le", "value": 1}]}),
+        canonical(
+            {
+                "all": [
+                    {"key": "colour", "op": "eq", "value": "red"},
+                    {"key": "layer", "op": "ge", "value": 3},
+                ]
+            }
+        ),
+        canonical(
+            {
+                "all": [
+                    {"key": "colour", "op": "eq", "value": "blue"},
+                    {"key": "layer", "op": "le", "value": 1},
+                ]
+            }
+        ),
     }
     assert all(len(d.when["all"]) == 2 for d in drafts)
 
@@ -78,8 +104,9 @@ def test_pending_dependency_reads_as_sequence() -> None:
 
 def test_existing_rules_are_not_drafted_again() -> None:
     first = InductionDrafter().draft(brief(cases(60)))
-    again = InductionDrafter().draft(brief(cases(60), existing_statements=[
-        d.statement.replace("(", "(only ") for d in first]))
+    again = InductionDrafter().draft(
+        brief(cases(60), existing_statements=[d.statement.replace("(", "(only ") for d in first])
+    )
     assert again == []
 
 
