@@ -1,0 +1,157 @@
+"""MemoryClient and AsyncMemoryClient against a real server, and retries against a flaky one."""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from physmem_client import (
+    Action,
+    AsyncMemoryClient,
+    Conflict,
+    Experience,
+    Invalid,
+    MemoryClient,
+    NotFound,
+    Outcome,
+    PreconditionFailed,
+    RetryPolicy,
+    RuleChanges,
+    RuleDraft,
+    TaskCard,
+    Unavailable,
+    evaluate,
+)
+from tests.clients.flaky import flaky_server
+from tests.conftest import ADMIN
+from tests.e2e.server import Server
+from tests.synthetic import World
+
+FAST = RetryPolicy(attempts=4, backoff=0.01, max_backoff=0.05)
+AVOID = RuleDraft(
+    type="AVOID",
+    statement="Do not insert into a blocked slot.",
+    actions=["insert"],
+    when={"key": "target_blocked_by_colors", "op": "nonempty"},
+    confidence=0.9,
+)
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[Server]:
+    running = Server(f"sqlite:///{tmp_path / 'c.db'}", tmp_path, ADMIN).start()
+    yield running
+    running.stop()
+
+
+def test_operator_and_robot_flow(server: Server) -> None:
+    with MemoryClient(server.url, ADMIN, "lab", retry=FAST) as admin:
+        admin.create_space("lab", TaskCard(name="lab", actions=["pick", "insert"]))
+        robot_key = admin.create_key("robot", ["lab"]).key
+        assert robot_key
+        rule = admin.add_rule(AVOID)
+        assert rule.etag
+        assert rule.tier == "principle"
+        with pytest.raises(Conflict):
+            admin.add_rule(AVOID)
+        changed = admin.update_rule(rule, RuleChanges(confidence=0.95))
+        with pytest.raises(PreconditionFailed):
+            admin.update_rule(rule, RuleChanges(confidence=0.5))
+        assert changed.confidence == 0.95
+        assert [h.change for h in admin.history(rule.id)] == ["create", "update"]
+        with pytest.raises(NotFound):
+            admin.rule("nope")
+        with pytest.raises(Invalid):
+            admin.add_rule(RuleDraft(type="AVOID", statement="x", when={"key": "a", "op": "bogus"}))
+
+    with MemoryClient(server.url, robot_key, "lab", retry=FAST) as robot:
+        state = {"action_type": "insert", "target_blocked_by_colors": ["red"]}
+        context = robot.context("insert", state)
+        assert [p.id for p in context.principles] == [rule.id]
+        # The planner can check the rule locally, with the same evaluator the service uses.
+        assert evaluate(context.principles[0].when, state)
+        with robot.episode("1", robot="r7") as episode:
+            first = episode.record("insert", False, symbolic_state=state)
+            episode.record("pick", True, symbolic_state={"action_type": "pick"})
+            episode.finish(True)
+        assert first.rho == 1.0
+        again = robot.record(
+            Experience(
+                client_id="r7-1-0",
+                episode="1",
+                step=0,
+                action=Action(type="insert", text="insert"),
+                outcome=Outcome(success=False),
+                symbolic_state=state,
+            )
+        )
+        assert again == first
+
+    with MemoryClient(server.url, ADMIN, "lab") as admin:
+        stored = admin.experiences()
+        assert [e.client_id for e in stored] == ["r7-1-0", "r7-1-1"]
+        assert admin.stats().episodes_ended == 1
+        exported = admin.export()
+        admin.create_space("lab2", TaskCard(name="lab2"))
+        admin.space = "lab2"
+        assert admin.import_rules(exported).principles == 1
+
+
+def test_episode_ends_even_on_an_exception(server: Server) -> None:
+    with MemoryClient(server.url, ADMIN, "lab") as client:
+        client.create_space("lab", TaskCard(name="lab"))
+        with pytest.raises(RuntimeError), client.episode("9") as episode:
+            episode.record("pick", True)
+            raise RuntimeError("the arm jammed")
+        ended = client.stats().resonance
+        assert [(e["episode"], e["success"], e["experiences"]) for e in ended] == [("9", False, 1)]
+
+
+def test_async_client(server: Server) -> None:
+    async def flow() -> tuple[int, float]:
+        async with AsyncMemoryClient(server.url, ADMIN, "lab", retry=FAST) as client:
+            with MemoryClient(server.url, ADMIN) as sync:
+                sync.create_space("lab", TaskCard(name="lab"))
+            await client.add_rule(AVOID)
+            items = [Experience.model_validate(e) for e in World(seed=1).episode(0)]
+            results = await client.record_many(items)
+            await client.end_episode("0", True)
+            report = await client.consolidate()
+            return len(results), report.duration_ms
+
+    count, duration = asyncio.run(flow())
+    assert count == 6
+    assert duration >= 0
+
+
+def test_retries_5xx_and_429_then_succeeds() -> None:
+    answer = {"principles": [], "hypotheses": [], "prompt_block": "", "token_estimate": 0}
+    failures = [(503, {}), (429, {"Retry-After": "0"}), (500, {})]
+    with (
+        flaky_server(failures, answer) as (url, seen),
+        MemoryClient(url, "k", "lab", retry=FAST) as client,
+    ):
+        assert client.context().token_estimate == 0
+    assert len(seen) == 4
+
+
+def test_gives_up_after_the_last_attempt() -> None:
+    with (
+        flaky_server([(503, {})] * 10, {}) as (url, seen),
+        MemoryClient(url, "k", "lab", retry=FAST) as client,
+        pytest.raises(Unavailable),
+    ):
+        client.context()
+    assert len(seen) == FAST.attempts
+
+
+def test_connection_refused_is_unavailable() -> None:
+    with (
+        MemoryClient("http://127.0.0.1:9", "k", "lab", retry=FAST) as client,
+        pytest.raises(Unavailable) as raised,
+    ):
+        client.context()
+    assert raised.value.status == 0
