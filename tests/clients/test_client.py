@@ -7,7 +7,6 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-
 from physmem_client import (
     Action,
     AsyncMemoryClient,
@@ -25,6 +24,7 @@ from physmem_client import (
     Unavailable,
     evaluate,
 )
+
 from tests.clients.flaky import flaky_server
 from tests.conftest import ADMIN
 from tests.e2e.server import Server
@@ -103,9 +103,14 @@ def test_operator_and_robot_flow(server: Server) -> None:
 def test_episode_ends_even_on_an_exception(server: Server) -> None:
     with MemoryClient(server.url, ADMIN, "lab") as client:
         client.create_space("lab", TaskCard(name="lab"))
-        with pytest.raises(RuntimeError), client.episode("9") as episode:
-            episode.record("pick", True)
-            raise RuntimeError("the arm jammed")
+
+        def jam() -> None:
+            with client.episode("9") as episode:
+                episode.record("pick", True)
+                raise RuntimeError("the arm jammed")
+
+        with pytest.raises(RuntimeError):
+            jam()
         ended = client.stats().resonance
         assert [(e["episode"], e["success"], e["experiences"]) for e in ended] == [("9", False, 1)]
 

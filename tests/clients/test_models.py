@@ -6,9 +6,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from pydantic import BaseModel
-
 from physmem_client import models
+from pydantic import BaseModel
 
 SPEC = yaml.safe_load((Path(__file__).resolve().parents[2] / "openapi.yaml").read_text())
 SCHEMAS = SPEC["components"]["schemas"]

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from physmem_client import Experience, MemoryClient, Outbox, RetryPolicy, TaskCard
 from physmem_client.episode import Episode
+
 from tests.conftest import ADMIN
 from tests.e2e.server import Server
 from tests.synthetic import World
