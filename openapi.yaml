@@ -48,27 +48,31 @@ paths:
       operationId: metrics
       responses:
         '200':
-          description: Successful Response
+          description: Prometheus text exposition
           content:
-            text/plain:
-              schema:
-                type: string
+            text/plain: {}
         '401':
           description: No key, or an unknown or revoked one
           content:
-            text/plain:
+            application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
           content:
-            text/plain:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
-            text/plain:
+            application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
       security:
@@ -102,6 +106,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -164,6 +174,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -200,6 +216,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -265,6 +287,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -308,6 +336,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -367,6 +401,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -490,6 +530,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -549,6 +595,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -645,6 +697,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -692,6 +750,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -750,6 +814,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -824,6 +894,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -889,6 +965,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -967,6 +1049,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1056,6 +1144,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -1103,6 +1197,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1161,6 +1261,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1235,6 +1341,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -1300,6 +1412,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1378,6 +1496,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1472,6 +1596,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -1517,6 +1647,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1574,6 +1710,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -1602,6 +1744,15 @@ paths:
         schema:
           type: string
           title: Space
+      - name: full
+        in: query
+        required: false
+        schema:
+          type: boolean
+          description: 'Also ids, sources and history: a backup'
+          default: false
+          title: Full
+        description: 'Also ids, sources and history: a backup'
       responses:
         '200':
           description: Successful Response
@@ -1617,6 +1768,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1676,6 +1833,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -1724,6 +1887,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '422':
           description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1780,6 +1949,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -1816,6 +1991,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
           content:
@@ -1824,6 +2005,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '404':
           description: No such space or record
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '409':
+          description: Conflicts with what is stored
           content:
             application/json:
               schema:
@@ -1883,6 +2070,47 @@ components:
       - expect
       title: Arm
       description: One side of a COMPARE rule.
+    ChangeRecord:
+      properties:
+        rule_id:
+          type: string
+          maxLength: 32
+          minLength: 1
+          title: Rule Id
+        change:
+          type: string
+          maxLength: 32
+          minLength: 1
+          title: Change
+        key_id:
+          anyOf:
+          - type: string
+            maxLength: 32
+          - type: 'null'
+          title: Key Id
+        before:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Before
+        after:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: After
+        at:
+          type: string
+          format: date-time
+          title: At
+      additionalProperties: false
+      type: object
+      required:
+      - rule_id
+      - change
+      - at
+      title: ChangeRecord
     ConsolidationReportRead:
       properties:
         id:
@@ -2772,6 +3000,10 @@ components:
           - type: 'null'
           title: Recent Resonance
           description: Consistent share of recent matches
+        reinforcements:
+          type: integer
+          title: Reinforcements
+          description: Experiences it anticipated exactly (rho = 1)
         evidence_ids:
           items:
             type: integer
@@ -2812,12 +3044,132 @@ components:
       - contradict
       - accuracy
       - recent_resonance
+      - reinforcements
       - evidence_ids
       - source
       - version
       - created_at
       - updated_at
       title: RuleRead
+    RuleRecord:
+      properties:
+        type:
+          type: string
+          enum:
+          - AVOID
+          - PREFER
+          - SEQUENCE
+          - COMPARE
+          - GENERAL
+          title: Type
+        statement:
+          type: string
+          maxLength: 2000
+          minLength: 1
+          title: Statement
+        trigger_conditions:
+          type: string
+          maxLength: 2000
+          title: Trigger Conditions
+          default: ''
+        evidence:
+          type: string
+          maxLength: 4000
+          title: Evidence
+          default: ''
+        actions:
+          items:
+            type: string
+            maxLength: 100
+            minLength: 1
+          type: array
+          maxItems: 50
+          title: Actions
+        when:
+          additionalProperties: true
+          type: object
+          title: When
+          description: '{"all": [P]}, {"any": [P]}, {"not": P} or {"key": K, "op": OP, "value": V}; OP
+            one of eq ne in not_in lt le gt ge contains empty nonempty exists; {} matches all'
+          examples:
+          - key: target_blocked_by_colors
+            op: nonempty
+        expect:
+          anyOf:
+          - type: string
+            enum:
+            - failure
+            - success
+          - type: 'null'
+          title: Expect
+          description: Implied by AVOID, PREFER, SEQUENCE
+        arms:
+          items:
+            $ref: '#/components/schemas/Arm'
+          type: array
+          maxItems: 2
+          title: Arms
+        confidence:
+          anyOf:
+          - type: number
+            maximum: 1.0
+            minimum: 0.0
+          - type: 'null'
+          title: Confidence
+        importance:
+          type: number
+          maximum: 1.0
+          exclusiveMinimum: 0.0
+          title: Importance
+          default: 1.0
+        pinned:
+          type: boolean
+          title: Pinned
+          default: false
+        support:
+          type: integer
+          exclusiveMaximum: 2147483648.0
+          minimum: 0.0
+          title: Support
+          default: 0
+        contradict:
+          type: integer
+          exclusiveMaximum: 2147483648.0
+          minimum: 0.0
+          title: Contradict
+          default: 0
+        status:
+          anyOf:
+          - type: string
+            enum:
+            - testing
+            - refuted
+            - active
+            - retired
+          - type: 'null'
+          title: Status
+        id:
+          anyOf:
+          - type: string
+            maxLength: 32
+            minLength: 1
+            pattern: ^[A-Za-z0-9_-]+$
+          - type: 'null'
+          title: Id
+        source:
+          anyOf:
+          - type: string
+            maxLength: 32
+            minLength: 1
+          - type: 'null'
+          title: Source
+      additionalProperties: false
+      type: object
+      required:
+      - type
+      - statement
+      title: RuleRecord
+      description: A rule as ``POST .../principles`` takes it, plus, in a full backup, its id and source.
     RuleUpdate:
       properties:
         statement:
@@ -3475,18 +3827,27 @@ components:
           title: Exported At
         principles:
           items:
-            $ref: '#/components/schemas/RuleCreate'
+            $ref: '#/components/schemas/RuleRecord'
           type: array
           title: Principles
         hypotheses:
           items:
-            $ref: '#/components/schemas/RuleCreate'
+            $ref: '#/components/schemas/RuleRecord'
           type: array
           title: Hypotheses
+        history:
+          items:
+            $ref: '#/components/schemas/ChangeRecord'
+          type: array
+          title: History
       additionalProperties: false
       type: object
       title: Transfer
-      description: 'Export''s output and import''s input: rules as ``POST .../principles`` takes them.'
+      description: 'Export''s output and import''s input. A plain export carries rules as
+
+        ``POST .../principles`` takes them: prior knowledge for a new deployment. A full one
+
+        (``?full=true``) also carries ids, sources and every history row: a backup.'
   securitySchemes:
     HTTPBearer:
       type: http

@@ -8,6 +8,7 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
 
 from service import __version__
 from service.api import experiences, handlers, health, keys, memory, rules, spaces, transfer
@@ -22,6 +23,7 @@ from service.jobs.locks import SpaceLocks
 from service.metrics import Metrics
 from service.operations import keys as key_operations
 from service.operations.keys import Authenticator
+from service.ratelimit import RateLimiter
 from service.settings import Settings
 
 log = logging.getLogger("physmem")
@@ -59,6 +61,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         authenticator=Authenticator(database),
         metrics=metrics,
         consolidator=consolidator,
+        limiter=RateLimiter(settings.rate_limit_per_second, settings.rate_limit_burst),
         head_revision=head_revision(),
     )
 
@@ -93,5 +96,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(router)
     handlers.install(app)
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    if settings.cors_origins:
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=settings.cors_origins,
+            allow_methods=["GET", "POST", "PATCH", "DELETE"],
+            allow_headers=["Authorization", "Content-Type", "If-Match"],
+            expose_headers=["ETag", "Retry-After"],
+        )
     app.add_middleware(RequestMetrics, metrics=metrics)
     return app

@@ -42,6 +42,9 @@ def serve(args: argparse.Namespace, settings: Settings) -> int:
         port=args.port,
         log_level=settings.log_level.lower(),
         access_log=False,
+        # Long query strings (a symbolic state in GET .../context) reach the app, which
+        # answers 422 past its own limits, instead of the HTTP parser answering 400.
+        h11_max_incomplete_event_size=max(settings.max_body_bytes, 256 * 1024),
     )
     return 0
 
@@ -112,7 +115,7 @@ def export(args: argparse.Namespace, settings: Settings) -> int:
 
     database = _database(settings)
     with database.unit_of_work(write=False) as session:
-        print(run(session, CONSOLE, args.space).model_dump_json(indent=2))
+        print(run(session, CONSOLE, args.space, args.full).model_dump_json(indent=2))
     return 0
 
 
@@ -155,6 +158,7 @@ def parser() -> argparse.ArgumentParser:
     key.set_defaults(handler=keys)
     exp = commands.add_parser("export", help="print a space's rules as JSON")
     exp.add_argument("space")
+    exp.add_argument("--full", action="store_true", help="with ids and history: a backup")
     exp.set_defaults(handler=export)
     imp = commands.add_parser("import", help="add rules from an export file")
     imp.add_argument("space")

@@ -8,9 +8,10 @@ from typing import ClassVar
 class DomainError(Exception):
     status: ClassVar[int] = 400
 
-    def __init__(self, detail: str) -> None:
+    def __init__(self, detail: str, headers: dict[str, str] | None = None) -> None:
         super().__init__(detail)
         self.detail = detail
+        self.headers = headers or {}
 
 
 class Unauthenticated(DomainError):
@@ -41,6 +42,10 @@ class Invalid(DomainError):
     """Input that parses but makes no sense here (validation beyond the schema)."""
 
     status = 422
+
+
+class TooManyRequests(DomainError):
+    status = 429
 
 
 class Unavailable(DomainError):

@@ -24,6 +24,9 @@ class Settings(BaseSettings):
     embedder: Literal["hashing", "minilm"] = "hashing"
     scheduler: bool = Field(default=True, description="Run background consolidation in-process")
     scheduler_tick_seconds: float = Field(default=5.0, gt=0)
+    rate_limit_per_second: float = Field(default=200.0, ge=0, description="Per key; 0: off")
+    rate_limit_burst: int = Field(default=400, ge=1)
+    cors_origins: list[str] = Field(default_factory=list, description="Empty: CORS off")
     log_level: str = "INFO"
 
     def resolved_database_url(self) -> str:

@@ -205,8 +205,8 @@ def history(space: str, tier: str, rule_id: str) -> Call[list[RuleChange]]:
     )
 
 
-def export(space: str) -> Call[Transfer]:
-    return Call("GET", _space(space) + "/export", _one(Transfer))
+def export(space: str, full: bool) -> Call[Transfer]:
+    return Call("GET", _space(space) + "/export", _one(Transfer), params={"full": full})
 
 
 def import_rules(space: str, transfer: Transfer) -> Call[ImportResult]:

@@ -182,8 +182,9 @@ class MemoryClient:
     def consolidate(self) -> ConsolidationReport:
         return self._run(calls.consolidate(self.space))
 
-    def export(self) -> Transfer:
-        return self._run(calls.export(self.space))
+    def export(self, full: bool = False) -> Transfer:
+        """The space's rules; ``full`` adds ids, sources and history (a backup)."""
+        return self._run(calls.export(self.space, full))
 
     def import_rules(self, transfer: Transfer) -> ImportResult:
         return self._run(calls.import_rules(self.space, transfer))
@@ -281,8 +282,8 @@ class AsyncMemoryClient:
     async def consolidate(self) -> ConsolidationReport:
         return await self._run(calls.consolidate(self.space))
 
-    async def export(self) -> Transfer:
-        return await self._run(calls.export(self.space))
+    async def export(self, full: bool = False) -> Transfer:
+        return await self._run(calls.export(self.space, full))
 
     async def import_rules(self, transfer: Transfer) -> ImportResult:
         return await self._run(calls.import_rules(self.space, transfer))

@@ -154,6 +154,7 @@ class Rule(_Response):
     contradict: int
     accuracy: float | None
     recent_resonance: float | None
+    reinforcements: int
     evidence_ids: list[int]
     source: str
     version: int
@@ -220,11 +221,28 @@ class ConsolidationReport(_Response):
     started_at: datetime
 
 
+class RuleRecord(RuleDraft):
+    """A rule in an export; a full export (a backup) also carries its id and source."""
+
+    id: str | None = None
+    source: str | None = None
+
+
+class ChangeRecord(_Request):
+    rule_id: str
+    change: str
+    key_id: str | None = None
+    before: dict[str, Any] | None = None
+    after: dict[str, Any] | None = None
+    at: datetime
+
+
 class Transfer(_Request):
     space: str | None = None
     exported_at: datetime | None = None
-    principles: list[RuleDraft] = Field(default_factory=list)
-    hypotheses: list[RuleDraft] = Field(default_factory=list)
+    principles: list[RuleRecord] = Field(default_factory=list)
+    hypotheses: list[RuleRecord] = Field(default_factory=list)
+    history: list[ChangeRecord] = Field(default_factory=list)
 
 
 class ImportResult(_Response):

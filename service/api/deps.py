@@ -12,9 +12,11 @@ from sqlalchemy.orm import Session
 
 from service.auth import Principal
 from service.db.session import Database
+from service.errors import TooManyRequests
 from service.jobs.consolidation import Consolidator
 from service.metrics import Metrics
 from service.operations.keys import Authenticator
+from service.ratelimit import RateLimiter, retry_after_header
 from service.schemas.common import ErrorBody
 from service.settings import Settings
 
@@ -28,6 +30,7 @@ class Runtime:
     authenticator: Authenticator
     metrics: Metrics
     consolidator: Consolidator
+    limiter: RateLimiter
     head_revision: str | None
 
 
@@ -57,7 +60,14 @@ def principal(
     state: RuntimeDep,
     credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
 ) -> Principal:
-    return state.authenticator(credentials.credentials if credentials else None)
+    who = state.authenticator(credentials.credentials if credentials else None)
+    wait = state.limiter.take(who.key_id)
+    if wait > 0:
+        raise TooManyRequests(
+            "this key is over its request rate; slow down",
+            headers={"Retry-After": retry_after_header(wait)},
+        )
+    return who
 
 
 PrincipalDep = Annotated[Principal, Depends(principal)]
@@ -74,10 +84,11 @@ _MESSAGES = {
     412: "If-Match names an old version",
     413: "Body larger than the configured limit",
     422: "The request is invalid; detail says where",
+    429: "The key is over its request rate; see Retry-After",
     503: "The database is unavailable",
 }
 
 
 def errors(*codes: int) -> dict[int | str, dict[str, Any]]:
     """The error responses a route declares, so openapi.yaml tells clients the truth."""
-    return {c: {"model": ErrorBody, "description": _MESSAGES[c]} for c in (401, 422, *codes)}
+    return {c: {"model": ErrorBody, "description": _MESSAGES[c]} for c in (401, 422, 429, *codes)}

@@ -7,6 +7,7 @@ import logging
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse
 from sqlalchemy.exc import IntegrityError, OperationalError
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from service.errors import DomainError, Unauthenticated
 
@@ -15,7 +16,9 @@ log = logging.getLogger("physmem.errors")
 
 def _domain(request: Request, error: Exception) -> JSONResponse:
     assert isinstance(error, DomainError)
-    headers = {"WWW-Authenticate": "Bearer"} if isinstance(error, Unauthenticated) else None
+    headers = dict(error.headers)
+    if isinstance(error, Unauthenticated):
+        headers["WWW-Authenticate"] = "Bearer"
     return JSONResponse({"detail": error.detail}, status_code=error.status, headers=headers)
 
 
@@ -36,7 +39,17 @@ def _unexpected(request: Request, error: Exception) -> JSONResponse:
     return JSONResponse({"detail": "internal error"}, status_code=500)
 
 
+def _http(request: Request, error: Exception) -> JSONResponse:
+    assert isinstance(error, StarletteHTTPException)
+    # A body that is not even JSON (or not UTF-8) is invalid input like any other: 422.
+    status = 422 if error.status_code == 400 else error.status_code
+    return JSONResponse(
+        {"detail": error.detail}, status_code=status, headers=getattr(error, "headers", None)
+    )
+
+
 def install(app: FastAPI) -> None:
+    app.add_exception_handler(StarletteHTTPException, _http)
     app.add_exception_handler(DomainError, _domain)
     app.add_exception_handler(IntegrityError, _integrity)
     app.add_exception_handler(OperationalError, _operational)

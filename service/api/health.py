@@ -3,7 +3,7 @@ from __future__ import annotations
 from typing import Any
 
 from fastapi import APIRouter
-from fastapi.responses import JSONResponse, PlainTextResponse
+from fastapi.responses import JSONResponse, PlainTextResponse, Response
 from sqlalchemy import text
 from sqlalchemy.exc import SQLAlchemyError
 
@@ -48,7 +48,13 @@ def readyz(state: RuntimeDep) -> Any:
 
 
 @router.get(
-    "/metrics", operation_id="metrics", response_class=PlainTextResponse, responses=errors(403)
+    "/metrics",
+    operation_id="metrics",
+    response_class=Response,
+    responses={
+        **errors(403),
+        200: {"description": "Prometheus text exposition", "content": {"text/plain": {}}},
+    },
 )
 def metrics(state: RuntimeDep, who: PrincipalDep) -> PlainTextResponse:
     """Prometheus text format: requests, latency, experiences, rules per tier."""

@@ -29,7 +29,7 @@ def list_keys(
     "/{key_id}",
     status_code=status.HTTP_204_NO_CONTENT,
     operation_id="revokeKey",
-    responses=errors(403, 404),
+    responses=errors(403, 404, 409),
 )
 def revoke_key(key_id: str, db: SessionDep, who: PrincipalDep, state: RuntimeDep) -> None:
     keys.revoke(db, who, key_id)

@@ -1,6 +1,8 @@
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated
+
+from fastapi import APIRouter, Query
 
 from service.api.deps import PrincipalDep, RuntimeDep, SessionDep, errors
 from service.operations import transfer
@@ -10,9 +12,14 @@ router = APIRouter(prefix="/v1/spaces/{space}", tags=["transfer"])
 
 
 @router.get("/export", operation_id="exportRules", responses=errors(403, 404))
-def export_rules(space: str, db: SessionDep, who: PrincipalDep) -> Transfer:
+def export_rules(
+    space: str,
+    db: SessionDep,
+    who: PrincipalDep,
+    full: Annotated[bool, Query(description="Also ids, sources and history: a backup")] = False,
+) -> Transfer:
     """Every principle and every testing or refuted hypothesis, as import takes them."""
-    return transfer.export(db, who, space)
+    return transfer.export(db, who, space, full)
 
 
 @router.post("/import", operation_id="importRules", responses=errors(403, 404, 413))

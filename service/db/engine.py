@@ -16,6 +16,13 @@ from sqlalchemy.engine import make_url
 from service.settings import Settings
 
 WRITE_OPTION = "physmem_write"
+# Fixed statements: no SQL is built from strings, not even from typed settings.
+_SYNCHRONOUS = {
+    "OFF": "PRAGMA synchronous=OFF",
+    "NORMAL": "PRAGMA synchronous=NORMAL",
+    "FULL": "PRAGMA synchronous=FULL",
+    "EXTRA": "PRAGMA synchronous=EXTRA",
+}
 
 
 def build_engine(settings: Settings) -> Engine:
@@ -40,8 +47,7 @@ def _sqlite_engine(settings: Settings, url: str) -> Engine:
         pool_size=8,
         max_overflow=8,
     )
-    synchronous = settings.sqlite_synchronous
-    busy = settings.sqlite_busy_timeout_ms
+    synchronous = _SYNCHRONOUS[settings.sqlite_synchronous]
 
     @event.listens_for(engine, "connect")
     def _on_connect(dbapi_connection: Any, _record: Any) -> None:
@@ -49,9 +55,8 @@ def _sqlite_engine(settings: Settings, url: str) -> Engine:
         dbapi_connection.isolation_level = None
         cursor = dbapi_connection.cursor()
         cursor.execute("PRAGMA journal_mode=WAL")
-        cursor.execute(f"PRAGMA synchronous={synchronous}")
+        cursor.execute(synchronous)
         cursor.execute("PRAGMA foreign_keys=ON")
-        cursor.execute(f"PRAGMA busy_timeout={int(busy)}")
         cursor.close()
 
     @event.listens_for(engine, "begin")

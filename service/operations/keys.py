@@ -10,7 +10,7 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal, digest, new_secret, same_digest
 from service.db.base import utcnow
 from service.db.session import Database
-from service.errors import Forbidden, NotFound, Unauthenticated
+from service.errors import Conflict, Forbidden, NotFound, Unauthenticated
 from service.models import ApiKey
 from service.operations.common import encode_cursor, require, str_cursor
 from service.repositories.keys import KeyRepository
@@ -90,6 +90,8 @@ def revoke(session: Session, principal: Principal | None, key_id: str) -> None:
     key = KeyRepository(session).get(key_id)
     if key is None or key.revoked_at is not None:
         raise NotFound(f"no key {key_id!r}")
+    if principal is not None and principal.key_id == key_id:
+        raise Conflict("a key cannot revoke itself; revoke it with another admin key")
     if (
         principal is not None
         and principal.spaces is not None

@@ -55,6 +55,7 @@ def read(rule: Rule) -> RuleRead:
         contradict=rule.contradict,
         accuracy=rule.support / total if total else None,
         recent_resonance=recent_resonance(rule.recent) if rule.recent else None,
+        reinforcements=rule.reinforcements,
         evidence_ids=list(rule.evidence_ids)[-50:],
         source=rule.source,
         version=rule.version,

@@ -13,13 +13,15 @@ from service.models import Rule
 from service.operations.common import space_for
 from service.operations.rules import read, row_values
 from service.repositories.rules import RuleHistoryRepository, RuleRepository
-from service.schemas.rule import ImportResult, RuleCreate, Transfer
+from service.schemas.rule import ChangeRecord, ImportResult, RuleRecord, Transfer
 
 EXPORTED_HYPOTHESES = ("testing", "refuted")
 
 
-def _as_create(rule: Rule) -> RuleCreate:
-    return RuleCreate(
+def _as_record(rule: Rule, full: bool) -> RuleRecord:
+    return RuleRecord(
+        id=rule.id if full else None,
+        source=rule.source if full else None,
         type=rule.type,
         statement=rule.statement,
         trigger_conditions=rule.trigger_conditions,
@@ -37,15 +39,17 @@ def _as_create(rule: Rule) -> RuleCreate:
     )
 
 
-def export(session: Session, principal: Principal, space_name: str) -> Transfer:
+def export(session: Session, principal: Principal, space_name: str, full: bool = False) -> Transfer:
     space = space_for(session, principal, space_name, Permission.TRANSFER)
     repository = RuleRepository(session)
+    history = RuleHistoryRepository(session).of_space(space.id) if full else []
     return Transfer(
         space=space.name,
         exported_at=utcnow(),
-        principles=[_as_create(r) for r in repository.of_tier(space.id, "principle")],
+        history=[ChangeRecord.model_validate(h, from_attributes=True) for h in history],
+        principles=[_as_record(r, full) for r in repository.of_tier(space.id, "principle")],
         hypotheses=[
-            _as_create(r)
+            _as_record(r, full)
             for r in repository.of_tier(space.id, "hypothesis")
             if r.status in EXPORTED_HYPOTHESES
         ],
@@ -70,19 +74,40 @@ def import_rules(
         ("principle", "principles", body.principles),
         ("hypothesis", "hypotheses", body.hypotheses),
     )
+    wanted_ids = {i.id for _, _, items in lists for i in items if i.id}
+    taken = rules.existing_ids(wanted_ids)
+    renamed: dict[str, str] = {}
     for tier, field, items in lists:
         for index, item in enumerate(items):
             try:
-                values = row_values(space, tier, item, "import")
+                values = row_values(space, tier, item, item.source or "import")
             except Invalid as error:
                 raise Invalid(f"{field}[{index}].{error.detail}") from None
             if values["fingerprint"] in seen:
                 skipped += 1
                 continue
+            if item.id and item.id not in taken:
+                values["id"] = item.id
+                taken.add(item.id)
+            if item.id:
+                renamed[item.id] = values["id"]
             seen.add(values["fingerprint"])
             rows.append(values)
             counts[tier] += 1
     rules.bulk_add(rows)
+    # A backup's history comes back as it was, pointed at the rules' ids in this space.
+    history.extend(
+        {
+            "space_id": space.id,
+            "rule_id": renamed.get(h.rule_id, h.rule_id),
+            "change": h.change,
+            "key_id": h.key_id,
+            "before": h.before,
+            "after": h.after,
+            "at": h.at,
+        }
+        for h in body.history
+    )
     for values in rows:
         after = read(Rule(**values)).model_dump(mode="json")
         history.append(

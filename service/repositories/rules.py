@@ -88,6 +88,11 @@ class RuleRepository:
             .order_by(Rule.created_at, Rule.id)
         ).all()
 
+    def existing_ids(self, ids: Collection[str]) -> set[str]:
+        if not ids:
+            return set()
+        return set(self.session.scalars(select(Rule.id).where(Rule.id.in_(ids))))
+
     def fingerprints(self, space_id: int) -> dict[str, str]:
         rows = self.session.execute(
             select(Rule.fingerprint, Rule.id).where(Rule.space_id == space_id)
@@ -162,6 +167,11 @@ class RuleHistoryRepository:
         if after is not None:
             query = query.where(RuleChange.id > after)
         return self.session.scalars(query.order_by(RuleChange.id).limit(limit)).all()
+
+    def of_space(self, space_id: int) -> Sequence[RuleChange]:
+        return self.session.scalars(
+            select(RuleChange).where(RuleChange.space_id == space_id).order_by(RuleChange.id)
+        ).all()
 
     def exists_for(self, space_id: int, rule_id: str) -> bool:
         found = self.session.scalar(

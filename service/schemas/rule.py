@@ -116,6 +116,7 @@ class RuleRead(BaseModel):
     contradict: int
     accuracy: float | None
     recent_resonance: float | None = Field(description="Consistent share of recent matches")
+    reinforcements: int = Field(description="Experiences it anticipated exactly (rho = 1)")
     evidence_ids: list[int]
     source: str
     version: int
@@ -133,13 +134,32 @@ class RuleChangeRead(BaseModel):
     at: datetime
 
 
+class RuleRecord(RuleCreate):
+    """A rule as ``POST .../principles`` takes it, plus, in a full backup, its id and source."""
+
+    id: str | None = Field(default=None, min_length=1, max_length=32, pattern=r"^[A-Za-z0-9_-]+$")
+    source: str | None = Field(default=None, min_length=1, max_length=32)
+
+
+class ChangeRecord(Strict):
+    rule_id: str = Field(min_length=1, max_length=32)
+    change: str = Field(min_length=1, max_length=32)
+    key_id: str | None = Field(default=None, max_length=32)
+    before: dict[str, Any] | None = None
+    after: dict[str, Any] | None = None
+    at: datetime
+
+
 class Transfer(Strict):
-    """Export's output and import's input: rules as ``POST .../principles`` takes them."""
+    """Export's output and import's input. A plain export carries rules as
+    ``POST .../principles`` takes them: prior knowledge for a new deployment. A full one
+    (``?full=true``) also carries ids, sources and every history row: a backup."""
 
     space: str | None = Field(default=None, description="Where an export came from")
     exported_at: datetime | None = None
-    principles: list[RuleCreate] = Field(default_factory=list)
-    hypotheses: list[RuleCreate] = Field(default_factory=list)
+    principles: list[RuleRecord] = Field(default_factory=list)
+    hypotheses: list[RuleRecord] = Field(default_factory=list)
+    history: list[ChangeRecord] = Field(default_factory=list)
 
 
 class ImportResult(BaseModel):

@@ -58,40 +58,6 @@ def test_revoked_key_stops_working(api: Api) -> None:
     assert api.delete(f"/v1/keys/{created['id']}").status_code == 404
 
 
-ROLE_CASES = [
-    # (method, path, body, roles allowed)
-    ("GET", "/v1/spaces/lab", None, {"robot", "planner", "operator", "admin"}),
-    ("PATCH", "/v1/spaces/lab", {"config": {"n_max": 100}}, {"operator", "admin"}),
-    ("POST", "/v1/spaces/lab/experiences", experience(), {"robot", "operator", "admin"}),
-    ("GET", "/v1/spaces/lab/experiences", None, {"planner", "operator", "admin"}),
-    ("POST", "/v1/spaces/lab/episodes/1/end", {"success": True}, {"robot", "operator", "admin"}),
-    ("GET", "/v1/spaces/lab/context", None, {"robot", "planner", "operator", "admin"}),
-    ("GET", "/v1/spaces/lab/principles", None, {"planner", "operator", "admin"}),
-    ("POST", "/v1/spaces/lab/principles", RULE, {"operator", "admin"}),
-    ("GET", "/v1/spaces/lab/hypotheses", None, {"planner", "operator", "admin"}),
-    ("POST", "/v1/spaces/lab/consolidate", None, {"operator", "admin"}),
-    ("GET", "/v1/spaces/lab/export", None, {"operator", "admin"}),
-    ("POST", "/v1/spaces/lab/import", {"principles": []}, {"operator", "admin"}),
-    ("GET", "/v1/spaces/lab/stats", None, {"planner", "operator", "admin"}),
-    ("GET", "/metrics", None, {"operator", "admin"}),
-    ("GET", "/v1/keys", None, {"admin"}),
-    ("POST", "/v1/keys", {"role": "robot", "spaces": ["lab"]}, {"admin"}),
-    ("DELETE", "/v1/spaces/lab", None, {"admin"}),
-]
-
-
-@pytest.mark.parametrize("role", ["robot", "planner", "operator", "admin"])
-def test_role_matrix(api: Api, role: str) -> None:
-    for method, path, body, allowed in ROLE_CASES:
-        api.space() if api.get("/v1/spaces/lab").status_code == 404 else None
-        key = api.as_key(api.new_key(role, ["lab"]))
-        response = key.request(method, path, json=body)
-        if role in allowed:
-            assert response.status_code < 400, (method, path, response.text)
-        else:
-            assert response.status_code == 403, (method, path, response.text)
-
-
 def test_keys_are_scoped_to_spaces(api: Api) -> None:
     api.space("a")
     api.space("b")

@@ -96,3 +96,64 @@ def test_import_over_the_cap_is_refused(api: Api) -> None:
     response = api.post("/v1/spaces/lab/import", json={"hypotheses": items})
     assert response.status_code in (413, 422)
     assert api.get("/v1/spaces/lab/hypotheses").json()["items"] == []
+
+
+def test_a_full_export_restores_every_rule_and_history_row(api: Api) -> None:
+    from tests.synthetic import World, play
+
+    api.space("src")
+    world = World(seed=3)
+    for episode in range(10):
+        play(api, "src", world, episode)
+    pid = api.post(
+        "/v1/spaces/src/principles",
+        json={"type": "AVOID", "statement": "Operator rule.", "actions": ["pick"]},
+    ).json()["id"]
+    api.patch(f"/v1/spaces/src/principles/{pid}", json={"confidence": 0.6})
+    gone = api.post(
+        "/v1/spaces/src/hypotheses", json={"type": "GENERAL", "statement": "Short-lived."}
+    ).json()["id"]
+    api.delete(f"/v1/spaces/src/hypotheses/{gone}")
+    backup = api.get("/v1/spaces/src/export", params={"full": True}).json()
+    api.space("dst")
+    restored = api.post("/v1/spaces/dst/import", json=backup).json()
+    assert restored["skipped"] == 0
+
+    def rules(space: str) -> list[tuple[object, ...]]:
+        keys = (
+            "tier",
+            "status",
+            "type",
+            "statement",
+            "when",
+            "confidence",
+            "support",
+            "contradict",
+            "pinned",
+            "source",
+        )
+        found = []
+        for tier in ("principles", "hypotheses"):
+            items = api.get(f"/v1/spaces/{space}/{tier}", params={"limit": 500}).json()["items"]
+            found += [tuple(str(r[k]) for k in keys) for r in items]
+        return sorted(found)
+
+    assert rules("dst") == rules("src")
+    assert len(rules("src")) > 3
+    moved = dict(
+        zip(
+            [r["id"] for r in backup["principles"] + backup["hypotheses"]],
+            restored["ids"],
+            strict=True,
+        )
+    )
+    again = api.get("/v1/spaces/dst/export", params={"full": True}).json()["history"]
+    copies = {
+        (moved.get(h["rule_id"], h["rule_id"]), h["change"], h["key_id"], h["at"]) for h in again
+    }
+    originals = {
+        (moved.get(h["rule_id"], h["rule_id"]), h["change"], h["key_id"], h["at"])
+        for h in backup["history"]
+    }
+    assert originals <= copies
+    assert any(h["rule_id"] == gone and h["change"] == "delete" for h in backup["history"])

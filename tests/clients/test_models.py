@@ -33,6 +33,8 @@ PAIRS = [
     (models.ImportResult, "ImportResult"),
     (models.Stats, "StatsRead"),
     (models.ApiKey, "KeyCreated"),
+    (models.RuleRecord, "RuleRecord"),
+    (models.ChangeRecord, "ChangeRecord"),
 ]
 
 

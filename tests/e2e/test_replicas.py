@@ -1,0 +1,170 @@
+"""Two replicas of the service on one database: no lost updates, no silent overwrites, one
+consolidation of a space at a time, and the scheduler picks up after a crash."""
+
+from __future__ import annotations
+
+import itertools
+import threading
+import time
+from collections.abc import Iterator
+from datetime import datetime, timedelta
+from pathlib import Path
+
+import httpx
+import pytest
+
+from tests.conftest import ADMIN, experience
+from tests.e2e.server import Server
+from tests.synthetic import World
+
+HEADERS = {"Authorization": f"Bearer {ADMIN}"}
+
+
+@pytest.fixture
+def replicas(database_url: str, tmp_path: Path) -> Iterator[tuple[Server, Server]]:
+    env = {"PHYSMEM_SCHEDULER_TICK_SECONDS": "0.2", "PHYSMEM_DATA_DIR": str(tmp_path / "var")}
+    first = Server(database_url, tmp_path, ADMIN, env).start()
+    second = Server(database_url, tmp_path, ADMIN, env).start()
+    yield first, second
+    first.stop()
+    second.stop()
+
+
+def test_reinforcement_counts_survive_concurrent_writers(replicas: tuple[Server, Server]) -> None:
+    a, b = replicas
+    httpx.post(
+        a.url + "/v1/spaces", headers=HEADERS, json={"name": "lab", "task": {"name": "lab"}}
+    ).raise_for_status()
+    rule = httpx.post(
+        a.url + "/v1/spaces/lab/principles",
+        headers=HEADERS,
+        json={
+            "type": "AVOID",
+            "statement": "Blocked inserts fail.",
+            "actions": ["insert"],
+            "when": {"key": "blocked", "op": "eq", "value": True},
+            "pinned": True,
+        },
+    ).json()
+    per_writer = 40
+
+    def write(server: Server, writer: int) -> None:
+        with httpx.Client(base_url=server.url, headers=HEADERS, timeout=30) as client:
+            for n in range(per_writer):
+                body = experience(n, episode=f"w{writer}", state={"blocked": True})
+                body["client_id"] = f"w{writer}-{n}"
+                assert client.post("/v1/spaces/lab/experiences", json=body).json()["rho"] == 1.0
+
+    threads = [threading.Thread(target=write, args=(a if w % 2 else b, w)) for w in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(120)
+    stored = httpx.get(f"{a.url}/v1/spaces/lab/principles/{rule['id']}", headers=HEADERS).json()
+    assert stored["reinforcements"] == 8 * per_writer
+
+
+def test_conflicting_edits_on_two_replicas(replicas: tuple[Server, Server]) -> None:
+    a, b = replicas
+    httpx.post(
+        a.url + "/v1/spaces", headers=HEADERS, json={"name": "lab", "task": {"name": "lab"}}
+    ).raise_for_status()
+    created = httpx.post(
+        a.url + "/v1/spaces/lab/principles",
+        headers=HEADERS,
+        json={"type": "AVOID", "statement": "Avoid it."},
+    )
+    path = f"/v1/spaces/lab/principles/{created.json()['id']}"
+    for round_ in range(10):
+        etag = httpx.get(a.url + path, headers=HEADERS).headers["etag"]
+        answers: list[int] = []
+
+        def patch(server: Server, value: float, tag: str, into: list[int]) -> None:
+            headers = {**HEADERS, "If-Match": tag}
+            into.append(
+                httpx.patch(
+                    server.url + path, json={"confidence": value}, headers=headers
+                ).status_code
+            )
+
+        threads = [
+            threading.Thread(target=patch, args=(s, v, etag, answers))
+            for s, v in ((a, 0.1 + round_ / 100), (b, 0.5 + round_ / 100))
+        ]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join(30)
+        assert sorted(answers) == [200, 412], answers
+    history = httpx.get(a.url + path + "/history", headers=HEADERS).json()["items"]
+    assert len(history) == 11  # the create and exactly one update a round
+
+
+def test_one_cycle_of_a_space_at_a_time(replicas: tuple[Server, Server]) -> None:
+    a, b = replicas
+    for name in ("s1", "s2"):
+        httpx.post(
+            a.url + "/v1/spaces",
+            headers=HEADERS,
+            json={
+                "name": name,
+                "task": {"name": name},
+                "config": {"consolidation_tick_seconds": 0.1},
+            },
+        ).raise_for_status()
+    world = World(seed=9)
+    for episode in range(12):
+        for name, server in (("s1", a), ("s2", b)):
+            items = world.episode(episode)
+            httpx.post(
+                f"{server.url}/v1/spaces/{name}/experiences",
+                headers=HEADERS,
+                json={"experiences": items},
+            ).raise_for_status()
+        time.sleep(0.15)
+    time.sleep(1.0)
+    for name in ("s1", "s2"):
+        reports = httpx.get(f"{a.url}/v1/spaces/{name}/stats", headers=HEADERS).json()["reports"]
+        assert len(reports) >= 2, name
+        spans = sorted(
+            (
+                datetime.fromisoformat(r["started_at"]),
+                datetime.fromisoformat(r["started_at"]) + timedelta(milliseconds=r["duration_ms"]),
+            )
+            for r in reports
+        )
+        for (_, end), (start, _) in itertools.pairwise(spans):
+            assert start >= end - timedelta(milliseconds=5), f"{name}: cycles overlapped"
+
+
+def test_a_restart_resumes_the_scheduler(database_url: str, tmp_path: Path) -> None:
+    quiet = Server(database_url, tmp_path, ADMIN, {"PHYSMEM_SCHEDULER": "false"}).start()
+    httpx.post(
+        quiet.url + "/v1/spaces",
+        headers=HEADERS,
+        json={
+            "name": "lab",
+            "task": {"name": "lab"},
+            "config": {"consolidation_tick_seconds": 0.1},
+        },
+    ).raise_for_status()
+    httpx.post(
+        quiet.url + "/v1/spaces/lab/experiences",
+        headers=HEADERS,
+        json={"experiences": World(seed=1).episode(0)},
+    ).raise_for_status()
+    quiet.kill()
+    server = Server(database_url, tmp_path, ADMIN, {"PHYSMEM_SCHEDULER_TICK_SECONDS": "0.2"})
+    server.start()
+    try:
+        deadline = time.monotonic() + 20
+        stats: dict[str, object] = {}
+        while time.monotonic() < deadline:
+            stats = httpx.get(server.url + "/v1/spaces/lab/stats", headers=HEADERS).json()
+            if stats["reports"]:
+                break
+            time.sleep(0.2)
+        assert stats["reports"], "the pending surprises were never consolidated"
+        assert stats["pending_surprises"] == 0
+    finally:
+        server.stop()
