@@ -23,6 +23,7 @@ from service.jobs.locks import SpaceLocks
 from service.metrics import Metrics
 from service.operations import keys as key_operations
 from service.operations.keys import Authenticator
+from service.operations.served import ServedCache
 from service.ratelimit import RateLimiter
 from service.settings import Settings
 
@@ -62,6 +63,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         metrics=metrics,
         consolidator=consolidator,
         limiter=RateLimiter(settings.rate_limit_per_second, settings.rate_limit_burst),
+        served=ServedCache(),
         head_revision=head_revision(),
     )
 

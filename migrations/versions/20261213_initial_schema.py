@@ -2,7 +2,7 @@
 
 Revision ID: 20261213_initial
 Revises:
-Create Date: 2026-12-13 16:19:41.536737
+Create Date: 2026-12-13 16:59:08.691504
 """
 
 from collections.abc import Sequence
@@ -47,6 +47,7 @@ def upgrade() -> None:
         sa.Column("last_consolidated_episode", sa.Integer(), nullable=False),
         sa.Column("pending_surprises", sa.Integer(), nullable=False),
         sa.Column("last_surprise_at", sa.DateTime(timezone=True), nullable=True),
+        sa.Column("rules_revision", sa.Integer(), nullable=False),
         sa.Column("consolidated_through", sa.Integer(), nullable=False),
         sa.Column("last_consolidated_at", sa.DateTime(timezone=True), nullable=True),
         sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),

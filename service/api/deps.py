@@ -16,6 +16,7 @@ from service.errors import TooManyRequests
 from service.jobs.consolidation import Consolidator
 from service.metrics import Metrics
 from service.operations.keys import Authenticator
+from service.operations.served import ServedCache
 from service.ratelimit import RateLimiter, retry_after_header
 from service.schemas.common import ErrorBody
 from service.settings import Settings
@@ -31,6 +32,7 @@ class Runtime:
     metrics: Metrics
     consolidator: Consolidator
     limiter: RateLimiter
+    served: ServedCache
     head_revision: str | None
 
 

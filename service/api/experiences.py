@@ -45,7 +45,7 @@ def record_experiences(
     """Store one experience, or a batch as `{"experiences": [...]}`; answers rho and surprise."""
     batch = isinstance(body, ExperienceBatch)
     items = body.experiences if isinstance(body, ExperienceBatch) else [body]
-    recorded = experiences.record(db, who, space, items, state.settings.max_batch)
+    recorded = experiences.record(db, who, space, items, state.settings.max_batch, state.served)
     if recorded.created == 0:
         response.status_code = status.HTTP_200_OK
         response.headers[REPLAYED] = "true"

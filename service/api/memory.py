@@ -20,6 +20,7 @@ def get_context(
     space: str,
     db: SessionDep,
     who: PrincipalDep,
+    runtime: RuntimeDep,
     k: Annotated[int | None, Query(ge=0, le=50, description="Principles to serve")] = None,
     action_type: Annotated[str | None, Query(max_length=100)] = None,
     q: Annotated[str | None, Query(max_length=2000, description="Text to rank by")] = None,
@@ -28,7 +29,7 @@ def get_context(
     ] = None,
 ) -> ContextRead:
     """The rules that apply to this action and state, ranked, and the prompt block."""
-    return context.build(db, who, space, k, action_type, q, state)
+    return context.build(db, who, space, k, action_type, q, state, runtime.served)
 
 
 @router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404, 409))

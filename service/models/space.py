@@ -24,6 +24,8 @@ class Space(Base):
     last_consolidated_episode: Mapped[int] = mapped_column(Integer, default=0)
     pending_surprises: Mapped[int] = mapped_column(Integer, default=0)
     last_surprise_at: Mapped[datetime | None]
+    # Bumped by every change to the space's rules; in-process caches of served rules key on it.
+    rules_revision: Mapped[int] = mapped_column(Integer, default=0)
     # The newest experience the last consolidation cycle read, and when it ran.
     consolidated_through: Mapped[int] = mapped_column(Integer, default=0)
     last_consolidated_at: Mapped[datetime | None]

@@ -258,6 +258,8 @@ def run_cycle(database: Database, space_name: str, trigger: str) -> Consolidatio
             raise NotFound(f"space {space_name!r} went away during consolidation")
         counts = _apply_judgement(session, reading)
         drafted = _store_drafts(session, space, reading, source)
+        if reading.judged or drafted:
+            SpaceRepository(session).touch_rules(space.id)
         collected = 0
         if reading.config.forgetting:
             collected = collect_episodic(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import heapq
 import json
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -20,10 +21,8 @@ from service.loop.retrieval import (
     score,
 )
 from service.loop.rules import RuleView, expectation
-from service.models import Rule
 from service.operations.common import config_of, space_for
-from service.operations.rules import view
-from service.repositories.rules import RuleRepository
+from service.operations.served import ServedCache, ServedRuleData
 from service.schemas.context import ContextRead, ServedRule
 
 
@@ -49,7 +48,7 @@ def _applies(rule: RuleView, action_type: str | None, state: Mapping[str, Any] |
     return expectation(rule, action_type or next(iter(rule.actions), ""), state) is not None
 
 
-def _served(rule: Rule, relevance: float, resonance: bool) -> ServedRule:
+def _served(rule: ServedRuleData, rule_score: float) -> ServedRule:
     return ServedRule(
         id=rule.id,
         tier=rule.tier,
@@ -61,23 +60,26 @@ def _served(rule: Rule, relevance: float, resonance: bool) -> ServedRule:
         confidence=rule.confidence,
         confidence_tier=confidence_tier(rule.confidence),
         importance=rule.importance,
-        score=round(
-            score(relevance, rule.confidence, rule.importance, rule.recent if resonance else ()),
-            6,
-        ),
+        score=round(rule_score, 6),
     )
 
 
-def _rank(rules: Sequence[Rule], q: str | None, k: int, resonance: bool) -> list[ServedRule]:
+def _rank(
+    rules: Sequence[ServedRuleData], q: str | None, k: int, resonance: bool
+) -> list[ServedRule]:
+    """Score every candidate, then build answers for the top k only."""
     if k <= 0 or not rules:
         return []
     relevance = [1.0] * len(rules)
     if q:
         # An unrelated statement keeps a floor: it already passed the symbolic filter.
         relevance = [0.25 + 0.75 * float(s) for s in similarity(q, [r.statement for r in rules])]
-    served = [_served(r, rel, resonance) for r, rel in zip(rules, relevance, strict=True)]
-    served.sort(key=lambda s: (-s.score, s.id))
-    return served[:k]
+    scored = [
+        (score(rel, r.confidence, r.importance, r.recent if resonance else ()), r)
+        for r, rel in zip(rules, relevance, strict=True)
+    ]
+    top = heapq.nsmallest(k, scored, key=lambda pair: (-pair[0], pair[1].id))
+    return [_served(rule, rule_score) for rule_score, rule in top]
 
 
 def build(
@@ -88,14 +90,15 @@ def build(
     action_type: str | None,
     q: str | None,
     state_text: str | None,
+    cache: ServedCache,
 ) -> ContextRead:
     space = space_for(session, principal, space_name, Permission.CONTEXT_READ)
     config = config_of(space)
     state = parse_state(state_text)
-    principles: list[Rule] = []
-    hypotheses: list[Rule] = []
-    for rule in RuleRepository(session).served(space.id):
-        if not _applies(view(rule), action_type, state):
+    principles: list[ServedRuleData] = []
+    hypotheses: list[ServedRuleData] = []
+    for rule in cache.get(session, space).for_action(action_type):
+        if not _applies(rule.view, action_type, state):
             continue
         if rule.tier == "principle":
             principles.append(rule)

@@ -79,6 +79,7 @@ def _decay(
         [{"id": c.id, "importance": c.importance} for c in changes],
         execution_options={"synchronize_session": False},
     )
+    SpaceRepository(session).touch_rules(space.id)
     retiring = [c.id for c in changes if c.retire]
     if retiring:
         now = utcnow()

@@ -17,6 +17,7 @@ from service.loop.rules import Observed, RuleView
 from service.models import Experience, Rule, Space
 from service.operations.common import config_of, content_hash, encode_cursor, int_cursor, space_for
 from service.operations.rules import view
+from service.operations.served import ServedCache
 from service.repositories.experiences import ExperienceFilter, ExperienceRepository
 from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceRepository
@@ -65,12 +66,13 @@ class _Rules:
     by_id: dict[str, RuleView]
 
     @classmethod
-    def load(cls, session: Session, space_id: int, wanted: set[str]) -> _Rules:
-        repository = RuleRepository(session)
-        served = [view(r) for r in repository.served(space_id)]
-        by_id = {r.id: r for r in served}
+    def load(cls, session: Session, space: Space, wanted: set[str], cache: ServedCache) -> _Rules:
+        snapshot = cache.get(session, space)
+        served = [r.view for r in snapshot.rules]
+        by_id = {r.id: r.view for r in snapshot.rules}
         missing = wanted - by_id.keys()
-        by_id.update({r.id: view(r) for r in repository.by_ids(space_id, missing)})
+        if missing:
+            by_id.update({r.id: view(r) for r in RuleRepository(session).by_ids(space.id, missing)})
         return cls(served, by_id)
 
 
@@ -86,6 +88,7 @@ def record(
     space_name: str,
     items: Sequence[ExperienceCreate],
     max_batch: int,
+    cache: ServedCache,
 ) -> Recorded:
     if len(items) > max_batch:
         raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
@@ -93,7 +96,7 @@ def record(
     for attempt in range(ATTEMPTS):
         try:
             with session.begin_nested():
-                return _record(session, space, items)
+                return _record(session, space, items, cache)
         except IntegrityError:
             # Another writer stored one of these client_ids first; the next pass replays it.
             if attempt == ATTEMPTS - 1:
@@ -101,7 +104,9 @@ def record(
     raise AssertionError("unreachable")
 
 
-def _record(session: Session, space: Space, items: Sequence[ExperienceCreate]) -> Recorded:
+def _record(
+    session: Session, space: Space, items: Sequence[ExperienceCreate], cache: ServedCache
+) -> Recorded:
     config = config_of(space)
     experiences = ExperienceRepository(session)
     hashes = [content_hash(item) for item in items]
@@ -121,7 +126,7 @@ def _record(session: Session, space: Space, items: Sequence[ExperienceCreate]) -
             answer.append(prior)
             continue
         if rules is None:
-            rules = _Rules.load(session, space.id, wanted)
+            rules = _Rules.load(session, space, wanted, cache)
         observed = Observed(item.action.type, item.symbolic_state, item.outcome.success)
         applied_ids = [*item.applied_principles, *item.applied_hypotheses]
         applied = [rules.by_id[i] for i in applied_ids if i in rules.by_id] if applied_ids else None

@@ -22,6 +22,7 @@ from service.operations.common import (
 )
 from service.operations.spaces import check_if_match
 from service.repositories.rules import RuleHistoryRepository, RuleRepository
+from service.repositories.spaces import SpaceRepository
 from service.schemas.common import Page
 from service.schemas.rule import RuleChangeRead, RuleCreate, RuleRead, RuleUpdate
 
@@ -108,6 +109,7 @@ def record_change(
             at=at or utcnow(),
         )
     )
+    SpaceRepository(session).touch_rules(rule.space_id)
 
 
 def row_values(space: Space, tier: str, body: RuleCreate, source: str) -> dict[str, Any]:

@@ -13,6 +13,7 @@ from service.models import Rule
 from service.operations.common import space_for
 from service.operations.rules import read, row_values
 from service.repositories.rules import RuleHistoryRepository, RuleRepository
+from service.repositories.spaces import SpaceRepository
 from service.schemas.rule import ChangeRecord, ImportResult, RuleRecord, Transfer
 
 EXPORTED_HYPOTHESES = ("testing", "refuted")
@@ -122,6 +123,8 @@ def import_rules(
             }
         )
     RuleHistoryRepository(session).bulk_add(history)
+    if rows:
+        SpaceRepository(session).touch_rules(space.id)
     return ImportResult(
         principles=counts["principle"],
         hypotheses=counts["hypothesis"],

@@ -48,6 +48,15 @@ class SpaceRepository:
             .values(pending_surprises=Space.pending_surprises + count, last_surprise_at=at)
         )
 
+    def touch_rules(self, space_id: int) -> None:
+        """Mark the space's rules as changed, for every replica's cache."""
+        self.session.execute(
+            update(Space)
+            .where(Space.id == space_id)
+            .values(rules_revision=Space.rules_revision + 1)
+            .execution_options(synchronize_session=False)
+        )
+
     def advance_clock(self, space_id: int) -> int:
         self.session.execute(
             update(Space)

@@ -1,0 +1,72 @@
+"""Start a throwaway `physmem serve` on loopback for a benchmark, or use one given by URL."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import httpx
+
+ADMIN = "pm_bench_admin_" + "0" * 20
+
+
+def _port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+@contextmanager
+def service(url: str | None = None, database_url: str | None = None,
+            env: dict[str, str] | None = None) -> Iterator[tuple[str, str, int | None]]:
+    """Yields (base url, admin key, server pid or None when the server is not ours)."""
+    if url:
+        yield url, os.environ.get("PHYSMEM_KEY", ADMIN), None
+        return
+    with tempfile.TemporaryDirectory(prefix="pm-bench-") as tmp:
+        port = _port()
+        database = database_url or f"sqlite:///{Path(tmp) / 'bench.db'}"
+        log = open(Path(tmp) / "server.log", "wb")  # noqa: SIM115
+        process = subprocess.Popen(
+            [sys.executable, "-m", "service", "serve", "--port", str(port)], cwd=tmp,
+            stdout=log, stderr=subprocess.STDOUT,
+            env={**os.environ, "PHYSMEM_DATABASE_URL": database, "PHYSMEM_ADMIN_KEY": ADMIN,
+                 "PHYSMEM_RATE_LIMIT_PER_SECOND": "0", "PHYSMEM_LOG_LEVEL": "WARNING",
+                 **(env or {})})
+        base = f"http://127.0.0.1:{port}"
+        try:
+            for _ in range(300):
+                try:
+                    if httpx.get(base + "/readyz", timeout=1).status_code == 200:
+                        break
+                except httpx.HTTPError:
+                    time.sleep(0.1)
+            else:
+                raise RuntimeError((Path(tmp) / "server.log").read_text()[-2000:])
+            yield base, ADMIN, process.pid
+        finally:
+            process.terminate()
+            process.wait(10)
+            log.close()
+
+
+def percentile(values: list[float], q: float) -> float:
+    if not values:
+        return float("nan")
+    ordered = sorted(values)
+    index = min(len(ordered) - 1, max(0, round(q / 100 * (len(ordered) - 1))))
+    return ordered[index]
+
+
+def rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
