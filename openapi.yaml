@@ -3365,6 +3365,12 @@ components:
           minimum: 0.0
           title: Promote Accuracy
           default: 0.85
+        promote_evidence_z:
+          type: number
+          maximum: 5.0
+          minimum: 0.0
+          title: Promote Evidence Z
+          default: 1.64
         refute_confidence:
           type: number
           maximum: 1.0
@@ -3529,6 +3535,13 @@ components:
             minimum: 0.0
           - type: 'null'
           title: Promote Accuracy
+        promote_evidence_z:
+          anyOf:
+          - type: number
+            maximum: 5.0
+            minimum: 0.0
+          - type: 'null'
+          title: Promote Evidence Z
         refute_confidence:
           anyOf:
           - type: number

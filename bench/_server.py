@@ -24,8 +24,9 @@ def _port() -> int:
 
 
 @contextmanager
-def service(url: str | None = None, database_url: str | None = None,
-            env: dict[str, str] | None = None) -> Iterator[tuple[str, str, int | None]]:
+def service(
+    url: str | None = None, database_url: str | None = None, env: dict[str, str] | None = None
+) -> Iterator[tuple[str, str, int | None]]:
     """Yields (base url, admin key, server pid or None when the server is not ours)."""
     if url:
         yield url, os.environ.get("PHYSMEM_KEY", ADMIN), None
@@ -35,11 +36,28 @@ def service(url: str | None = None, database_url: str | None = None,
         database = database_url or f"sqlite:///{Path(tmp) / 'bench.db'}"
         log = open(Path(tmp) / "server.log", "wb")  # noqa: SIM115
         process = subprocess.Popen(
-            [sys.executable, "-m", "service", "serve", "--port", str(port)], cwd=tmp,
-            stdout=log, stderr=subprocess.STDOUT,
-            env={**os.environ, "PHYSMEM_DATABASE_URL": database, "PHYSMEM_ADMIN_KEY": ADMIN,
-                 "PHYSMEM_RATE_LIMIT_PER_SECOND": "0", "PHYSMEM_LOG_LEVEL": "WARNING",
-                 **(env or {})})
+            [
+                sys.executable,
+                "-m",
+                "service",
+                "serve",
+                "--port",
+                str(port),
+                "--workers",
+                os.environ.get("PHYSMEM_BENCH_WORKERS", "1"),
+            ],
+            cwd=tmp,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            env={
+                **os.environ,
+                "PHYSMEM_DATABASE_URL": database,
+                "PHYSMEM_ADMIN_KEY": ADMIN,
+                "PHYSMEM_RATE_LIMIT_PER_SECOND": "0",
+                "PHYSMEM_LOG_LEVEL": "WARNING",
+                **(env or {}),
+            },
+        )
         base = f"http://127.0.0.1:{port}"
         try:
             for _ in range(300):

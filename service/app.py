@@ -9,6 +9,7 @@ from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+from sqlalchemy.exc import IntegrityError
 
 from service import __version__
 from service.api import experiences, handlers, health, keys, memory, rules, spaces, transfer
@@ -36,10 +37,17 @@ DESCRIPTION = (
 )
 
 
-def bootstrap_admin(runtime: Runtime) -> None:
-    secret = runtime.settings.admin_key.get_secret_value() if runtime.settings.admin_key else None
-    with runtime.database.unit_of_work() as session:
-        created = key_operations.bootstrap(session, secret)
+def bootstrap_admin(settings: Settings) -> None:
+    """Make sure an admin key exists; a newly made one is printed once."""
+    secret = settings.admin_key.get_secret_value() if settings.admin_key else None
+    database = Database(build_engine(settings))
+    try:
+        with database.unit_of_work() as session:
+            created = key_operations.bootstrap(session, secret)
+    except IntegrityError:
+        created = None  # another worker made it at the same moment
+    finally:
+        database.dispose()
     if created:
         # Printed once, at the first start of an empty database; it is stored hashed.
         print(
@@ -69,7 +77,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        bootstrap_admin(runtime)
+        bootstrap_admin(settings)
         scheduler = (
             scheduler_module.start(consolidator, settings.scheduler_tick_seconds)
             if settings.scheduler

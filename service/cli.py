@@ -7,6 +7,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -31,21 +32,26 @@ def _database(settings: Settings) -> Database:
 def serve(args: argparse.Namespace, settings: Settings) -> int:
     import uvicorn
 
-    from service.app import create_app
+    from service.app import bootstrap_admin, create_app
 
     engine = build_engine(settings)
     upgrade(engine)
     engine.dispose()
-    uvicorn.run(
-        create_app(settings),
-        host=args.host,
-        port=args.port,
-        log_level=settings.log_level.lower(),
-        access_log=False,
+    options: dict[str, Any] = {
+        "host": args.host,
+        "port": args.port,
+        "log_level": settings.log_level.lower(),
+        "access_log": False,
         # Long query strings (a symbolic state in GET .../context) reach the app, which
         # answers 422 past its own limits, instead of the HTTP parser answering 400.
-        h11_max_incomplete_event_size=max(settings.max_body_bytes, 256 * 1024),
-    )
+        "h11_max_incomplete_event_size": max(settings.max_body_bytes, 256 * 1024),
+    }
+    if args.workers > 1:
+        # Make the first admin key once, here, before the workers start.
+        bootstrap_admin(settings)
+        uvicorn.run("service.app:create_app", factory=True, workers=args.workers, **options)
+    else:
+        uvicorn.run(create_app(settings), **options)
     return 0
 
 
@@ -136,6 +142,7 @@ def parser() -> argparse.ArgumentParser:
     run = commands.add_parser("serve", help="migrate to head and serve HTTP")
     run.add_argument("--host", default="127.0.0.1")
     run.add_argument("--port", type=int, default=8000)
+    run.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     run.set_defaults(handler=serve)
     mig = commands.add_parser("migrate", help="upgrade the database schema")
     mig.add_argument("revision", nargs="?", default="head")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from typing import Annotated, Any
 
@@ -46,14 +46,35 @@ RuntimeDep = Annotated[Runtime, Depends(runtime)]
 _READS = frozenset({"GET", "HEAD", "OPTIONS"})
 
 
-def session(request: Request, state: RuntimeDep) -> Iterator[Session]:
-    # Commits when the route returns, before the response is sent: an acknowledged write is
-    # a committed one.
-    with state.database.unit_of_work(write=request.method not in _READS) as unit:
-        yield unit
+class UnitOfWork:
+    """A request's transaction, opened and committed inside the route, on the route's thread.
+
+    A write commits when the ``with`` block ends, so an answer is only ever sent for a
+    committed write. Keeping the transaction inside the route matters under load: a dependency
+    that committed after the route returned would need another worker thread to do so, while
+    every worker could be waiting for the lock that transaction holds.
+    """
+
+    def __init__(self, database: Database, write: bool) -> None:
+        self._database = database
+        self._write = write
+        self._scope: AbstractContextManager[Session] | None = None
+
+    def __enter__(self) -> Session:
+        self._scope = self._database.unit_of_work(write=self._write)
+        return self._scope.__enter__()
+
+    def __exit__(self, *exc: Any) -> None:
+        assert self._scope is not None
+        self._scope.__exit__(*exc)
+        self._scope = None
 
 
-SessionDep = Annotated[Session, Depends(session, scope="function")]
+def work(request: Request, state: RuntimeDep) -> UnitOfWork:
+    return UnitOfWork(state.database, write=request.method not in _READS)
+
+
+WorkDep = Annotated[UnitOfWork, Depends(work)]
 
 _bearer = HTTPBearer(auto_error=False, description="An API key: `Authorization: Bearer <key>`")
 

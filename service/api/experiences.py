@@ -4,7 +4,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Query, Response, status
 
-from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, SessionDep, errors
+from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import episodes, experiences
 from service.repositories.experiences import ExperienceFilter
 from service.schemas.common import Page
@@ -37,28 +37,29 @@ REPLAYED = "Idempotent-Replayed"
 def record_experiences(
     space: str,
     body: Annotated[ExperiencePost, Body()],
-    db: SessionDep,
+    work: WorkDep,
     who: PrincipalDep,
     state: RuntimeDep,
     response: Response,
 ) -> RecordResult | RecordBatchResult:
     """Store one experience, or a batch as `{"experiences": [...]}`; answers rho and surprise."""
-    batch = isinstance(body, ExperienceBatch)
-    items = body.experiences if isinstance(body, ExperienceBatch) else [body]
-    recorded = experiences.record(db, who, space, items, state.settings.max_batch, state.served)
-    if recorded.created == 0:
-        response.status_code = status.HTTP_200_OK
-        response.headers[REPLAYED] = "true"
-    surprises = sum(1 for r in recorded.results if r.surprise)
-    state.metrics.experiences.inc(recorded.created, space=space)
-    state.metrics.surprises.inc(surprises if recorded.created else 0, space=space)
-    return RecordBatchResult(items=recorded.results) if batch else recorded.results[0]
+    with work as db:
+        batch = isinstance(body, ExperienceBatch)
+        items = body.experiences if isinstance(body, ExperienceBatch) else [body]
+        recorded = experiences.record(db, who, space, items, state.settings.max_batch, state.served)
+        if recorded.created == 0:
+            response.status_code = status.HTTP_200_OK
+            response.headers[REPLAYED] = "true"
+        surprises = sum(1 for r in recorded.results if r.surprise)
+        state.metrics.experiences.inc(recorded.created, space=space)
+        state.metrics.surprises.inc(surprises if recorded.created else 0, space=space)
+        return RecordBatchResult(items=recorded.results) if batch else recorded.results[0]
 
 
 @router.get("/experiences", operation_id="listExperiences", responses=errors(403, 404))
 def list_experiences(
     space: str,
-    db: SessionDep,
+    work: WorkDep,
     who: PrincipalDep,
     episode: Annotated[str | None, Query(max_length=100)] = None,
     action_type: Annotated[str | None, Query(max_length=100)] = None,
@@ -67,10 +68,11 @@ def list_experiences(
     cursor: Cursor = None,
     limit: Limit = 100,
 ) -> Page[ExperienceRead]:
-    where = ExperienceFilter(
-        episode=episode, action_type=action_type, success=success, folded=folded
-    )
-    return experiences.page(db, who, space, where, cursor, limit)
+    with work as db:
+        where = ExperienceFilter(
+            episode=episode, action_type=action_type, success=success, folded=folded
+        )
+        return experiences.page(db, who, space, where, cursor, limit)
 
 
 @router.post(
@@ -82,13 +84,14 @@ def end_episode(
     space: str,
     episode: Annotated[str, Path(max_length=100, pattern=r"^[A-Za-z0-9._:-]+$")],
     body: EpisodeEnd,
-    db: SessionDep,
+    work: WorkDep,
     who: PrincipalDep,
     response: Response,
 ) -> EpisodeEndResult:
     """Tick the space's episode clock: decay, collection, and whether consolidation is due.
     Ending an episode again answers what the first end did."""
-    result, first = episodes.end(db, who, space, episode, body)
-    if not first:
-        response.headers[REPLAYED] = "true"
-    return result
+    with work as db:
+        result, first = episodes.end(db, who, space, episode, body)
+        if not first:
+            response.headers[REPLAYED] = "true"
+        return result

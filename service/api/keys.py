@@ -2,7 +2,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, status
 
-from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, SessionDep, errors
+from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import keys
 from service.schemas.common import Page
 from service.schemas.key import KeyCreate, KeyCreated, KeyRead
@@ -13,16 +13,18 @@ router = APIRouter(prefix="/v1/keys", tags=["keys"])
 @router.post(
     "", status_code=status.HTTP_201_CREATED, operation_id="createKey", responses=errors(403)
 )
-def create_key(body: KeyCreate, db: SessionDep, who: PrincipalDep) -> KeyCreated:
+def create_key(body: KeyCreate, work: WorkDep, who: PrincipalDep) -> KeyCreated:
     """A new key; the secret is in this answer only and is stored hashed."""
-    return keys.create(db, who, body)
+    with work as db:
+        return keys.create(db, who, body)
 
 
 @router.get("", operation_id="listKeys", responses=errors(403))
 def list_keys(
-    db: SessionDep, who: PrincipalDep, cursor: Cursor = None, limit: Limit = 100
+    work: WorkDep, who: PrincipalDep, cursor: Cursor = None, limit: Limit = 100
 ) -> Page[KeyRead]:
-    return keys.page(db, who, cursor, limit)
+    with work as db:
+        return keys.page(db, who, cursor, limit)
 
 
 @router.delete(
@@ -31,6 +33,7 @@ def list_keys(
     operation_id="revokeKey",
     responses=errors(403, 404, 409),
 )
-def revoke_key(key_id: str, db: SessionDep, who: PrincipalDep, state: RuntimeDep) -> None:
-    keys.revoke(db, who, key_id)
-    state.authenticator.forget()
+def revoke_key(key_id: str, work: WorkDep, who: PrincipalDep, state: RuntimeDep) -> None:
+    with work as db:
+        keys.revoke(db, who, key_id)
+        state.authenticator.forget()

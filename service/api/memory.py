@@ -6,7 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query
 
-from service.api.deps import PrincipalDep, RuntimeDep, SessionDep, errors
+from service.api.deps import PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import consolidation, context, stats
 from service.schemas.context import ContextRead
 from service.schemas.report import ConsolidationReportRead
@@ -18,7 +18,7 @@ router = APIRouter(prefix="/v1/spaces/{space}", tags=["memory"])
 @router.get("/context", operation_id="getContext", responses=errors(403, 404))
 def get_context(
     space: str,
-    db: SessionDep,
+    work: WorkDep,
     who: PrincipalDep,
     runtime: RuntimeDep,
     k: Annotated[int | None, Query(ge=0, le=50, description="Principles to serve")] = None,
@@ -29,7 +29,8 @@ def get_context(
     ] = None,
 ) -> ContextRead:
     """The rules that apply to this action and state, ranked, and the prompt block."""
-    return context.build(db, who, space, k, action_type, q, state, runtime.served)
+    with work as db:
+        return context.build(db, who, space, k, action_type, q, state, runtime.served)
 
 
 @router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404, 409))
@@ -44,6 +45,7 @@ def consolidate_space(space: str, who: PrincipalDep, state: RuntimeDep) -> Conso
 
 
 @router.get("/stats", operation_id="getStats", responses=errors(403, 404))
-def get_stats(space: str, db: SessionDep, who: PrincipalDep) -> StatsRead:
+def get_stats(space: str, work: WorkDep, who: PrincipalDep) -> StatsRead:
     """Counts per tier, resonance per episode, and the latest consolidation reports."""
-    return stats.stats(db, who, space)
+    with work as db:
+        return stats.stats(db, who, space)

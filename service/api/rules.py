@@ -4,7 +4,7 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query, Response, status
 
-from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, SessionDep, errors
+from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, WorkDep, errors
 from service.operations import rules
 from service.schemas.common import Page
 from service.schemas.rule import RuleChangeRead, RuleCreate, RuleRead, RuleUpdate
@@ -23,14 +23,15 @@ def tier_router(
     @router.get("", operation_id=f"list{many}", responses=errors(403, 404))
     def list_rules(
         space: str,
-        db: SessionDep,
+        work: WorkDep,
         who: PrincipalDep,
         status: Status | None = None,
         action_type: ActionFilter = None,
         cursor: Cursor = None,
         limit: Limit = 100,
     ) -> Page[RuleRead]:
-        return rules.page(db, who, space, tier, status, action_type, cursor, limit)
+        with work as db:
+            return rules.page(db, who, space, tier, status, action_type, cursor, limit)
 
     @router.post(
         "",
@@ -39,35 +40,38 @@ def tier_router(
         responses=errors(403, 404, 409),
     )
     def create_rule(
-        space: str, body: RuleCreate, db: SessionDep, who: PrincipalDep, response: Response
+        space: str, body: RuleCreate, work: WorkDep, who: PrincipalDep, response: Response
     ) -> RuleRead:
-        rule = rules.create(db, who, space, tier, body)
-        response.headers["ETag"] = rules.etag(rule)
-        return rules.read(rule)
+        with work as db:
+            rule = rules.create(db, who, space, tier, body)
+            response.headers["ETag"] = rules.etag(rule)
+            return rules.read(rule)
 
     @router.get("/{rule_id}", operation_id=f"get{noun}", responses=errors(403, 404))
     def get_rule(
-        space: str, rule_id: str, db: SessionDep, who: PrincipalDep, response: Response
+        space: str, rule_id: str, work: WorkDep, who: PrincipalDep, response: Response
     ) -> RuleRead:
-        rule = rules.get(db, who, space, tier, rule_id)
-        response.headers["ETag"] = rules.etag(rule)
-        return rules.read(rule)
+        with work as db:
+            rule = rules.get(db, who, space, tier, rule_id)
+            response.headers["ETag"] = rules.etag(rule)
+            return rules.read(rule)
 
     @router.patch("/{rule_id}", operation_id=f"update{noun}", responses=errors(403, 404, 409, 412))
     def update_rule(
         space: str,
         rule_id: str,
         body: RuleUpdate,
-        db: SessionDep,
+        work: WorkDep,
         who: PrincipalDep,
         response: Response,
         if_match: IfMatch = None,
     ) -> RuleRead:
         """Change fields, or move the rule: a hypothesis to `promoted` becomes a principle, a
         principle to `testing` goes back to working memory, `retired` stops serving it."""
-        rule = rules.update(db, who, space, tier, rule_id, body, if_match)
-        response.headers["ETag"] = rules.etag(rule)
-        return rules.read(rule)
+        with work as db:
+            rule = rules.update(db, who, space, tier, rule_id, body, if_match)
+            response.headers["ETag"] = rules.etag(rule)
+            return rules.read(rule)
 
     @router.delete(
         "/{rule_id}",
@@ -76,21 +80,23 @@ def tier_router(
         responses=errors(403, 404, 412),
     )
     def delete_rule(
-        space: str, rule_id: str, db: SessionDep, who: PrincipalDep, if_match: IfMatch = None
+        space: str, rule_id: str, work: WorkDep, who: PrincipalDep, if_match: IfMatch = None
     ) -> None:
-        rules.delete(db, who, space, tier, rule_id, if_match)
+        with work as db:
+            rules.delete(db, who, space, tier, rule_id, if_match)
 
     @router.get("/{rule_id}/history", operation_id=f"get{noun}History", responses=errors(403, 404))
     def rule_history(
         space: str,
         rule_id: str,
-        db: SessionDep,
+        work: WorkDep,
         who: PrincipalDep,
         cursor: Cursor = None,
         limit: Limit = 100,
     ) -> Page[RuleChangeRead]:
         """Who changed what and when, with the rule before and after; kept after deletion."""
-        return rules.history(db, who, space, rule_id, cursor, limit)
+        with work as db:
+            return rules.history(db, who, space, rule_id, cursor, limit)
 
     return router
 

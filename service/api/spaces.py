@@ -2,7 +2,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response, status
 
-from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, RuntimeDep, SessionDep, errors
+from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import spaces
 from service.schemas.common import Page
 from service.schemas.space import SpaceCreate, SpaceRead, SpaceUpdate
@@ -14,43 +14,47 @@ router = APIRouter(prefix="/v1/spaces", tags=["spaces"])
     "", status_code=status.HTTP_201_CREATED, operation_id="createSpace", responses=errors(403, 409)
 )
 def create_space(
-    body: SpaceCreate, db: SessionDep, who: PrincipalDep, state: RuntimeDep, response: Response
+    body: SpaceCreate, work: WorkDep, who: PrincipalDep, state: RuntimeDep, response: Response
 ) -> SpaceRead:
-    defaults: dict[str, object] = {
-        "reflection": state.settings.reflection,
-        "embedder": state.settings.embedder,
-    }
-    space = spaces.create(db, who, body, defaults)
-    response.headers["ETag"] = spaces.etag(space)
-    return spaces.read(space)
+    with work as db:
+        defaults: dict[str, object] = {
+            "reflection": state.settings.reflection,
+            "embedder": state.settings.embedder,
+        }
+        space = spaces.create(db, who, body, defaults)
+        response.headers["ETag"] = spaces.etag(space)
+        return spaces.read(space)
 
 
 @router.get("", operation_id="listSpaces", responses=errors(403))
 def list_spaces(
-    db: SessionDep, who: PrincipalDep, cursor: Cursor = None, limit: Limit = 100
+    work: WorkDep, who: PrincipalDep, cursor: Cursor = None, limit: Limit = 100
 ) -> Page[SpaceRead]:
-    return spaces.page(db, who, cursor, limit)
+    with work as db:
+        return spaces.page(db, who, cursor, limit)
 
 
 @router.get("/{space}", operation_id="getSpace", responses=errors(403, 404))
-def get_space(space: str, db: SessionDep, who: PrincipalDep, response: Response) -> SpaceRead:
-    found = spaces.get(db, who, space)
-    response.headers["ETag"] = spaces.etag(found)
-    return spaces.read(found)
+def get_space(space: str, work: WorkDep, who: PrincipalDep, response: Response) -> SpaceRead:
+    with work as db:
+        found = spaces.get(db, who, space)
+        response.headers["ETag"] = spaces.etag(found)
+        return spaces.read(found)
 
 
 @router.patch("/{space}", operation_id="updateSpace", responses=errors(403, 404, 412))
 def update_space(
     space: str,
     body: SpaceUpdate,
-    db: SessionDep,
+    work: WorkDep,
     who: PrincipalDep,
     response: Response,
     if_match: IfMatch = None,
 ) -> SpaceRead:
-    found = spaces.update(db, who, space, body, if_match)
-    response.headers["ETag"] = spaces.etag(found)
-    return spaces.read(found)
+    with work as db:
+        found = spaces.update(db, who, space, body, if_match)
+        response.headers["ETag"] = spaces.etag(found)
+        return spaces.read(found)
 
 
 @router.delete(
@@ -59,5 +63,6 @@ def update_space(
     operation_id="deleteSpace",
     responses=errors(403, 404),
 )
-def delete_space(space: str, db: SessionDep, who: PrincipalDep) -> None:
-    spaces.delete(db, who, space)
+def delete_space(space: str, work: WorkDep, who: PrincipalDep) -> None:
+    with work as db:
+        spaces.delete(db, who, space)

@@ -4,7 +4,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query
 
-from service.api.deps import PrincipalDep, RuntimeDep, SessionDep, errors
+from service.api.deps import PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import transfer
 from service.schemas.rule import ImportResult, Transfer
 
@@ -14,18 +14,20 @@ router = APIRouter(prefix="/v1/spaces/{space}", tags=["transfer"])
 @router.get("/export", operation_id="exportRules", responses=errors(403, 404))
 def export_rules(
     space: str,
-    db: SessionDep,
+    work: WorkDep,
     who: PrincipalDep,
     full: Annotated[bool, Query(description="Also ids, sources and history: a backup")] = False,
 ) -> Transfer:
     """Every principle and every testing or refuted hypothesis, as import takes them."""
-    return transfer.export(db, who, space, full)
+    with work as db:
+        return transfer.export(db, who, space, full)
 
 
 @router.post("/import", operation_id="importRules", responses=errors(403, 404, 413))
 def import_rules(
-    space: str, body: Transfer, db: SessionDep, who: PrincipalDep, state: RuntimeDep
+    space: str, body: Transfer, work: WorkDep, who: PrincipalDep, state: RuntimeDep
 ) -> ImportResult:
     """Add rules in bulk; rules the space already has (same type, actions, predicate) are
     skipped, so importing the same file twice adds nothing."""
-    return transfer.import_rules(db, who, space, body, state.settings.max_import)
+    with work as db:
+        return transfer.import_rules(db, who, space, body, state.settings.max_import)

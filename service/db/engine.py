@@ -31,7 +31,7 @@ def build_engine(settings: Settings) -> Engine:
         return _sqlite_engine(settings, url.render_as_string(hide_password=False))
     if url.get_backend_name() == "postgresql" and url.get_driver_name() in ("", "psycopg2"):
         url = url.set(drivername="postgresql+psycopg")
-    return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=20)
+    return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=30)
 
 
 def _sqlite_engine(settings: Settings, url: str) -> Engine:
@@ -44,8 +44,9 @@ def _sqlite_engine(settings: Settings, url: str) -> Engine:
             "check_same_thread": False,
             "timeout": settings.sqlite_busy_timeout_ms / 1000,
         },
-        pool_size=8,
-        max_overflow=8,
+        # As many connections as the server has worker threads (anyio's default is 40).
+        pool_size=16,
+        max_overflow=32,
     )
     synchronous = _SYNCHRONOUS[settings.sqlite_synchronous]
 

@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import NDArray
 from sklearn.cluster import AgglomerativeClustering
 
 
-def cluster(vectors: NDArray[np.float32], similarity: float) -> list[list[int]]:
-    """Groups of row indices whose average-linkage cosine similarity is at least
-    ``similarity``. Identical rows are merged first, so repeated states cost nothing."""
+def cluster(
+    vectors: NDArray[np.float32], similarity: float, inverse: Sequence[int] | None = None
+) -> list[list[int]]:
+    """Groups of item indices whose average-linkage cosine similarity is at least
+    ``similarity``. ``vectors`` are the distinct rows; ``inverse[i]`` is the row of item i
+    (identity when omitted), so repeated states are clustered once."""
     if len(vectors) == 0:
         return []
-    unique, inverse = np.unique(vectors, axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
+    unique = vectors
+    inverse = list(range(len(vectors))) if inverse is None else inverse
     if len(unique) == 1:
         labels = np.zeros(1, dtype=np.int64)
     else:

@@ -6,15 +6,17 @@ database, so every rule of the loop can be tested with a handful of values.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from service.loop.attribution import Record, attribute
 from service.loop.clustering import cluster
-from service.loop.rules import Observed, RuleView, consistent, fingerprint
+from service.loop.rules import Observed, RuleView, consistent, fingerprint, index_key
 from service.loop.verification import (
     Thresholds,
     Verdict,
@@ -84,6 +86,34 @@ Embed = Callable[[Sequence[Case]], NDArray[np.float32]]
 DraftFn = Callable[[Brief], list[Draft]]
 
 
+class _Index:
+    """New experiences by action type and by (key, value), so each rule only looks at those
+    that could match it."""
+
+    def __init__(self, experiences: Sequence[Stored]) -> None:
+        self.experiences = experiences
+        self.by_action: dict[str, list[int]] = {}
+        self.by_value: dict[tuple[str, tuple[str, Any]], set[int]] = {}
+        for n, stored in enumerate(experiences):
+            self.by_action.setdefault(stored.case.action_type, []).append(n)
+            for key, value in stored.case.state.items():
+                indexed = index_key(value)
+                if indexed is not None:
+                    self.by_value.setdefault((key, indexed), set()).add(n)
+
+    def candidates(self, rule: RuleView) -> list[int]:
+        if rule.actions:
+            pool = [n for action in rule.actions for n in self.by_action.get(action, ())]
+        else:
+            pool = list(range(len(self.experiences)))
+        for key, value in rule.requires:
+            having = self.by_value.get((key, value), set())
+            pool = [n for n in pool if n in having]
+            if not pool:
+                break
+        return sorted(pool)
+
+
 def judge(
     held: Sequence[Held], experiences: Sequence[Stored], episode: int, settings: CycleSettings
 ) -> list[Judged]:
@@ -91,9 +121,11 @@ def judge(
     t = settings.thresholds
     judged: list[Judged] = []
     newest = max((s.case.id for s in experiences), default=0)
+    index = _Index(experiences)
     for rule in held:
         verdicts: list[tuple[int, bool]] = []
-        for stored in experiences:
+        for n in index.candidates(rule.view):
+            stored = experiences[n]
             if stored.case.id <= rule.attributed_through:
                 continue
             observed = Observed(stored.case.action_type, stored.case.state, stored.case.success)
@@ -144,10 +176,19 @@ def draft(
     pool = [s for s in experiences if s.case.id not in folded]
     if not settings.episodic or len(pool) < settings.cluster_min_size:
         return 0, 0, []
-    vectors = embed([s.case for s in pool])
+    # Identical states embed alike under any embedder: embed and cluster each state once.
+    rows: dict[str, int] = {}
+    firsts: list[Case] = []
+    inverse: list[int] = []
+    for stored in pool:
+        key = json.dumps(stored.case.state, sort_keys=True, default=str)
+        if key not in rows:
+            rows[key] = len(firsts)
+            firsts.append(stored.case)
+        inverse.append(rows[key])
     groups = [
         g
-        for g in cluster(vectors, settings.cluster_similarity)
+        for g in cluster(embed(firsts), settings.cluster_similarity, inverse)
         if len(g) >= settings.cluster_min_size
     ]
     population = [s.case for s in pool]

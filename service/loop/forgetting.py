@@ -14,25 +14,39 @@ class DecayInput:
     reinforced_episode: int
 
 
-@dataclass(frozen=True, slots=True)
-class Decayed:
-    id: str
-    importance: float
-    retire: bool
+def importance_at(
+    importance: float, reinforced_episode: int, clock: int, gamma: float, pinned: bool = False
+) -> float:
+    """A principle's importance once the space has ended ``clock`` episodes.
+
+    Decay is kept lazily: the stored importance is the value as of the episode the principle
+    was last reinforced in, and every episode ended since without reinforcement multiplies
+    it by ``gamma``. That is the paper's per-episode decay without a write per episode.
+    Pinned principles never decay.
+    """
+    if pinned:
+        return importance
+    return importance * gamma ** max(0, clock - reinforced_episode)
 
 
-def decay(
-    principles: Sequence[DecayInput], episode: int, gamma: float, floor: float
-) -> list[Decayed]:
-    """Every principle not reinforced in ``episode`` loses a factor ``gamma`` of its importance;
-    one that falls under ``floor`` is retired. Pinned principles never decay."""
-    changed: list[Decayed] = []
-    for principle in principles:
-        if principle.pinned or principle.reinforced_episode >= episode:
-            continue
-        importance = principle.importance * gamma
-        changed.append(Decayed(principle.id, importance, retire=importance < floor))
-    return changed
+def carried(
+    importance: float, reinforced_episode: int, clock: int, gamma: float, pinned: bool = False
+) -> float:
+    """What to store when a principle is reinforced in the episode after ``clock``: its
+    importance so far, which then stops decaying for that episode."""
+    return importance_at(importance, reinforced_episode, clock, gamma, pinned)
+
+
+def retirements(
+    principles: Sequence[DecayInput], clock: int, gamma: float, floor: float
+) -> list[str]:
+    """The principles whose importance has fallen under ``floor``: they stop being served.
+    Pinned principles are never retired."""
+    return [
+        p.id
+        for p in principles
+        if not p.pinned and importance_at(p.importance, p.reinforced_episode, clock, gamma) < floor
+    ]
 
 
 @dataclass(frozen=True, slots=True)

@@ -42,6 +42,8 @@ class RuleView:
     importance: float = 1.0
     arms: tuple[Arm, ...] = ()
     recent: tuple[bool, ...] = field(default=())
+    # Equalities any matching state must have (see `required_equalities`), for indexing.
+    requires: tuple[tuple[str, Any], ...] = ()
 
     @property
     def verifiable(self) -> bool:
@@ -114,3 +116,33 @@ _COUNTS = re.compile(r"\([^)]*\)|[^a-z0-9_ ]+")
 def statement_key(statement: str) -> str:
     """A statement without its counts and punctuation, to spot near-identical drafts."""
     return " ".join(_COUNTS.sub(" ", statement.lower()).split())
+
+
+def index_key(value: Any) -> tuple[str, Any] | None:
+    """A hashable form of a scalar that keeps the rule language's equality (True is not 1)."""
+    if isinstance(value, bool):
+        return ("b", value)
+    if isinstance(value, int | float):
+        return ("n", float(value))
+    if isinstance(value, str):
+        return ("s", value)
+    if value is None:
+        return ("z", None)
+    return None
+
+
+def required_equalities(predicate: Mapping[str, Any] | None) -> tuple[tuple[str, Any], ...]:
+    """(key, value) pairs a state must hold for ``predicate`` to match: its top-level ``eq``
+    conditions, also inside ``all``. Anything else (any, not, other operators) adds none."""
+    if not predicate:
+        return ()
+    if "all" in predicate:
+        found: list[tuple[str, Any]] = []
+        for child in predicate["all"]:
+            found.extend(required_equalities(child))
+        return tuple(found)
+    if predicate.get("op") == "eq" and "." not in str(predicate.get("key")):
+        key = index_key(predicate.get("value"))
+        if key is not None:
+            return ((str(predicate["key"]), key),)
+    return ()

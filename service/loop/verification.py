@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -24,13 +25,29 @@ class Thresholds:
     refute_contradictions: int = 2
     demote_window: int = 5
     demote_contradictions: int = 3
+    # Promotion asks the accuracy's lower confidence bound (Wilson, this many standard
+    # errors) to clear promote_accuracy, so a lucky streak of three does not make a principle.
+    # 0 compares the raw accuracy, as the paper does.
+    promote_evidence_z: float = 1.64
+
+
+def lower_bound(successes: int, total: int, z: float) -> float:
+    """Wilson score interval's lower end for a share of ``successes`` in ``total``."""
+    if total == 0:
+        return 0.0
+    if z <= 0:
+        return successes / total
+    share = successes / total
+    spread = z * math.sqrt(share * (1 - share) / total + z * z / (4 * total * total))
+    return (share + z * z / (2 * total) - spread) / (1 + z * z / total)
 
 
 def judge_hypothesis(record: Record, t: Thresholds) -> Verdict:
     if (
         record.confidence >= t.promote_confidence
         and record.support >= t.promote_support
-        and record.accuracy >= t.promote_accuracy
+        and lower_bound(record.support, record.support + record.contradict, t.promote_evidence_z)
+        >= t.promote_accuracy
         and record.contradictions_in(t.demote_window) < t.demote_contradictions
     ):
         return Verdict.PROMOTE

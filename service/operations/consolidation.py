@@ -41,6 +41,7 @@ def cycle_settings(config: SpaceConfig) -> CycleSettings:
             promote_confidence=config.promote_confidence,
             promote_support=config.promote_support,
             promote_accuracy=config.promote_accuracy,
+            promote_evidence_z=config.promote_evidence_z,
             refute_confidence=config.refute_confidence,
             refute_contradictions=config.refute_contradictions,
             demote_window=config.demote_window,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import heapq
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from sqlalchemy.orm import Session
@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.embedding.hashing import similarity
 from service.errors import Invalid
+from service.loop.forgetting import importance_at
 from service.loop.retrieval import (
     Line,
     confidence_tier,
@@ -48,7 +49,7 @@ def _applies(rule: RuleView, action_type: str | None, state: Mapping[str, Any] |
     return expectation(rule, action_type or next(iter(rule.actions), ""), state) is not None
 
 
-def _served(rule: ServedRuleData, rule_score: float) -> ServedRule:
+def _served(rule: ServedRuleData, rule_score: float, importance: float) -> ServedRule:
     return ServedRule(
         id=rule.id,
         tier=rule.tier,
@@ -59,13 +60,17 @@ def _served(rule: ServedRuleData, rule_score: float) -> ServedRule:
         expect=rule.expect,
         confidence=rule.confidence,
         confidence_tier=confidence_tier(rule.confidence),
-        importance=rule.importance,
+        importance=round(importance, 6),
         score=round(rule_score, 6),
     )
 
 
 def _rank(
-    rules: Sequence[ServedRuleData], q: str | None, k: int, resonance: bool
+    rules: Sequence[ServedRuleData],
+    q: str | None,
+    k: int,
+    resonance: bool,
+    importance: Callable[[ServedRuleData], float],
 ) -> list[ServedRule]:
     """Score every candidate, then build answers for the top k only."""
     if k <= 0 or not rules:
@@ -75,11 +80,11 @@ def _rank(
         # An unrelated statement keeps a floor: it already passed the symbolic filter.
         relevance = [0.25 + 0.75 * float(s) for s in similarity(q, [r.statement for r in rules])]
     scored = [
-        (score(rel, r.confidence, r.importance, r.recent if resonance else ()), r)
+        (score(rel, r.confidence, importance(r), r.recent if resonance else ()), r)
         for r, rel in zip(rules, relevance, strict=True)
     ]
     top = heapq.nsmallest(k, scored, key=lambda pair: (-pair[0], pair[1].id))
-    return [_served(rule, rule_score) for rule_score, rule in top]
+    return [_served(rule, rule_score, importance(rule)) for rule_score, rule in top]
 
 
 def build(
@@ -104,9 +109,22 @@ def build(
             principles.append(rule)
         elif not failing(rule.recent, config.demote_window, config.demote_contradictions):
             hypotheses.append(rule)
-    top = _rank(principles, q, config.principles_in_prompt if k is None else k, config.resonance)
+    clock, gamma = space.episodes_ended, config.decay_gamma if config.forgetting else 1.0
+
+    def importance(rule: ServedRuleData) -> float:
+        if rule.tier != "principle":
+            return rule.importance
+        return importance_at(rule.importance, rule.reinforced_episode, clock, gamma, rule.pinned)
+
+    top = _rank(
+        principles, q, config.principles_in_prompt if k is None else k, config.resonance, importance
+    )
     testing = _rank(
-        hypotheses, q, config.hypotheses_in_prompt if config.working_memory else 0, config.resonance
+        hypotheses,
+        q,
+        config.hypotheses_in_prompt if config.working_memory else 0,
+        config.resonance,
+        importance,
     )
     block = prompt_block(
         [Line(p.type, p.statement, p.confidence) for p in top],

@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-from sqlalchemy import select, update
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.db.base import utcnow
-from service.loop.forgetting import DecayInput, Stored, collect, decay
-from service.models import Episode, Rule, Space
+from service.loop.forgetting import DecayInput, Stored, collect, importance_at, retirements
+from service.models import Episode, Space
 from service.operations.common import config_of, space_for
 from service.operations.rules import record_change, snapshot
 from service.repositories.episodes import EpisodeRepository
 from service.repositories.experiences import ExperienceRepository
+from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceRepository
 from service.schemas.episode import EpisodeEnd, EpisodeEndResult
 
@@ -66,31 +66,23 @@ def end(
 def _decay(
     session: Session, space: Space, number: int, gamma: float, floor: float
 ) -> tuple[int, int]:
-    rows = session.execute(
-        select(Rule.id, Rule.importance, Rule.pinned, Rule.reinforced_episode).where(
-            Rule.space_id == space.id, Rule.tier == "principle", Rule.status == "active"
-        )
-    ).all()
-    changes = decay([DecayInput(*row) for row in rows], number, gamma, floor)
-    if not changes:
-        return 0, 0
-    session.execute(
-        update(Rule),
-        [{"id": c.id, "importance": c.importance} for c in changes],
-        execution_options={"synchronize_session": False},
-    )
-    SpaceRepository(session).touch_rules(space.id)
-    retiring = [c.id for c in changes if c.retire]
-    if retiring:
-        now = utcnow()
-        for rule in session.scalars(select(Rule).where(Rule.id.in_(retiring))):
-            before = snapshot(rule)
-            rule.status = "retired"
-            rule.version += 1
-            rule.updated_at = now
-            session.flush()
-            record_change(session, rule, "retire", None, before, now)
-    return len(changes), len(retiring)
+    """Decay is lazy (see loop.forgetting.importance_at): ending an episode writes nothing but
+    the retirement of principles that fell under the floor. Returns (decayed, retired)."""
+    rules = RuleRepository(session)
+    inputs = [DecayInput(*row) for row in rules.decay_inputs(space.id)]
+    decayed = sum(1 for p in inputs if not p.pinned and p.reinforced_episode < number)
+    retiring = retirements(inputs, number, gamma, floor)
+    now = utcnow()
+    for rule in rules.by_ids(space.id, retiring):
+        before = snapshot(rule)
+        rule.importance = importance_at(rule.importance, rule.reinforced_episode, number, gamma)
+        rule.reinforced_episode = number
+        rule.status = "retired"
+        rule.version += 1
+        rule.updated_at = now
+        session.flush()
+        record_change(session, rule, "retire", None, before, now)
+    return decayed, len(retiring)
 
 
 def collect_episodic(session: Session, space: Space, number: int, n_max: int, ttl: int) -> int:

@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.errors import Conflict, Invalid
+from service.loop.forgetting import carried
 from service.loop.resonance import active_rules, resonance
 from service.loop.rules import Observed, RuleView
 from service.models import Experience, Rule, Space
@@ -166,20 +167,35 @@ def _record(
     if surprises:
         SpaceRepository(session).note_surprises(space.id, surprises, utcnow())
     if config.resonance:
-        _reinforce(session, space, rows)
+        _reinforce(session, space, rows, config.decay_gamma if config.forgetting else 1.0)
     return Recorded([result(r) for r in answer], len(rows))
 
 
-def _reinforce(session: Session, space: Space, rows: Sequence[Experience]) -> None:
+def _reinforce(session: Session, space: Space, rows: Sequence[Experience], gamma: float) -> None:
     """rho == 1: every active rule anticipated the outcome; its principles count as reinforced
-    in the episode under way."""
+    in the episode under way, which stops their decay for that episode."""
     reinforced = {rid for r in rows if r.rho == 1.0 for rid in r.active_rules}
     if not reinforced:
         return
+    clock = space.episodes_ended
+    rules = RuleRepository(session)
+    state = rules.reinforcement_state(space.id, reinforced)
+    first = [
+        {
+            "id": rid,
+            "importance": carried(importance, since, clock, gamma, pinned),
+            "reinforced_episode": clock + 1,
+        }
+        for rid, importance, since, pinned in state
+        if since < clock + 1
+    ]
+    if first:
+        session.execute(update(Rule), first, execution_options={"synchronize_session": False})
+        SpaceRepository(session).touch_rules(space.id)
     session.execute(
         update(Rule)
-        .where(Rule.space_id == space.id, Rule.id.in_(reinforced), Rule.tier == "principle")
-        .values(reinforced_episode=space.episodes_ended + 1, reinforcements=Rule.reinforcements + 1)
+        .where(Rule.space_id == space.id, Rule.id.in_([rid for rid, *_ in state]))
+        .values(reinforcements=Rule.reinforcements + 1)
         .execution_options(synchronize_session=False)
     )
 

@@ -10,10 +10,12 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.errors import Conflict, Invalid, NotFound
+from service.loop.forgetting import importance_at
 from service.loop.retrieval import confidence_tier, recent_resonance
-from service.loop.rules import Arm, RuleView, fingerprint, matcher_for
+from service.loop.rules import Arm, RuleView, fingerprint, matcher_for, required_equalities
 from service.models import Rule, RuleChange, Space
 from service.operations.common import (
+    config_of,
     decode_cursor,
     encode_cursor,
     int_cursor,
@@ -34,6 +36,27 @@ DEFAULT_STATUS = {"hypothesis": "testing", "principle": "active"}
 DEFAULT_CONFIDENCE = {"hypothesis": 0.5, "principle": 0.8}
 
 
+def current_importance(rule: Rule) -> float:
+    """The stored importance decayed to the space's clock (decay is lazy, see
+    loop.forgetting.importance_at); the stored value itself for a rule outside a session."""
+    if rule.tier != "principle" or rule.status != "active":
+        return rule.importance
+    session = Session.object_session(rule)
+    space = session.get(Space, rule.space_id) if session is not None else None
+    if space is None:
+        return rule.importance
+    config = config_of(space)
+    if not config.forgetting:
+        return rule.importance
+    return importance_at(
+        rule.importance,
+        rule.reinforced_episode,
+        space.episodes_ended,
+        config.decay_gamma,
+        rule.pinned,
+    )
+
+
 def read(rule: Rule) -> RuleRead:
     total = rule.support + rule.contradict
     return RuleRead(
@@ -49,7 +72,7 @@ def read(rule: Rule) -> RuleRead:
         arms=list(rule.arms),
         confidence=rule.confidence,
         confidence_tier=confidence_tier(rule.confidence),
-        importance=rule.importance,
+        importance=current_importance(rule),
         status=rule.status,
         pinned=rule.pinned,
         support=rule.support,
@@ -78,6 +101,7 @@ def view(rule: Rule) -> RuleView:
         importance=rule.importance,
         arms=tuple(Arm(matcher_for(a.get("when")), str(a["expect"])) for a in rule.arms),
         recent=tuple(bool(x) for x in rule.recent),
+        requires=required_equalities(rule.when),
     )
 
 

@@ -33,6 +33,8 @@ class ServedRuleData:
     expect: str | None
     confidence: float
     importance: float
+    pinned: bool
+    reinforced_episode: int
     recent: tuple[bool, ...]
     view: RuleView
 
@@ -61,6 +63,8 @@ def _data(rule: Rule) -> ServedRuleData:
         expect=rule.expect,
         confidence=rule.confidence,
         importance=rule.importance,
+        pinned=rule.pinned,
+        reinforced_episode=rule.reinforced_episode,
         recent=tuple(bool(x) for x in rule.recent),
         view=view(rule),
     )

@@ -11,7 +11,7 @@ from service.db.base import utcnow
 from service.errors import Invalid
 from service.models import Rule
 from service.operations.common import space_for
-from service.operations.rules import read, row_values
+from service.operations.rules import current_importance, read, row_values
 from service.repositories.rules import RuleHistoryRepository, RuleRepository
 from service.repositories.spaces import SpaceRepository
 from service.schemas.rule import ChangeRecord, ImportResult, RuleRecord, Transfer
@@ -32,7 +32,7 @@ def _as_record(rule: Rule, full: bool) -> RuleRecord:
         expect=rule.expect,
         arms=rule.arms,
         confidence=rule.confidence,
-        importance=max(rule.importance, 1e-6),
+        importance=max(current_importance(rule), 1e-6),
         pinned=rule.pinned,
         support=rule.support,
         contradict=rule.contradict,

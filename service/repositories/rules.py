@@ -88,6 +88,24 @@ class RuleRepository:
             .order_by(Rule.created_at, Rule.id)
         ).all()
 
+    def decay_inputs(self, space_id: int) -> list[tuple[str, float, bool, int]]:
+        rows = self.session.execute(
+            select(Rule.id, Rule.importance, Rule.pinned, Rule.reinforced_episode).where(
+                Rule.space_id == space_id, Rule.tier == "principle", Rule.status == "active"
+            )
+        )
+        return [(str(i), float(imp), bool(pin), int(r)) for i, imp, pin, r in rows]
+
+    def reinforcement_state(
+        self, space_id: int, ids: Collection[str]
+    ) -> list[tuple[str, float, int, bool]]:
+        rows = self.session.execute(
+            select(Rule.id, Rule.importance, Rule.reinforced_episode, Rule.pinned).where(
+                Rule.space_id == space_id, Rule.id.in_(ids), Rule.tier == "principle"
+            )
+        )
+        return [(str(i), float(imp), int(r), bool(p)) for i, imp, r, p in rows]
+
     def existing_ids(self, ids: Collection[str]) -> set[str]:
         if not ids:
             return set()

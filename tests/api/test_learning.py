@@ -20,7 +20,7 @@ def test_learns_the_hidden_rules_and_no_false_one(api: Api) -> None:
     api.space("syn")
     world = World(seed=3)
     learned_at: dict[str, int] = {}
-    for episode in range(30):
+    for episode in range(45):
         play(api, "syn", world, episode)
         for rule in served_principles(api, "syn"):
             learned_at.setdefault(str(rule["when"]), episode)
@@ -31,7 +31,7 @@ def test_learns_the_hidden_rules_and_no_false_one(api: Api) -> None:
     assert all(truth(p) >= 0.95 for p in served), [(p["statement"], truth(p)) for p in served]
     # General, not one rule per blocker colour.
     assert not any("contains" in str(p["when"]) for p in served)
-    assert max(learned_at.values()) <= 20, learned_at
+    assert max(learned_at.values()) <= 40, learned_at
     stats = api.get("/v1/spaces/syn/stats").json()
     assert stats["tiers"]["experiences_folded"] > 0
     assert stats["reports"][-1]["trigger"] == "manual"
@@ -40,18 +40,18 @@ def test_learns_the_hidden_rules_and_no_false_one(api: Api) -> None:
 def test_a_rule_is_dropped_soon_after_the_world_changes(api: Api) -> None:
     api.space("syn")
     world = World(seed=5)
-    for episode in range(20):
+    for episode in range(30):
         play(api, "syn", world, episode)
     assert serves_blocked_rule(api, "syn")
     world.blocking_matters = False
     dropped_after = None
     contradictions = 0
-    for episode in range(20, 50):
+    for episode in range(30, 60):
         items = world.episode(episode)
         contradictions += contradicts_blocking(items)
         play(api, "syn", world, episode, items=items)
         if not serves_blocked_rule(api, "syn"):
-            dropped_after = episode - 19
+            dropped_after = episode - 29
             break
     # demote_window 5 / demote_contradictions 3: a handful of contradictions, not dozens.
     assert dropped_after is not None, "the stale principle is still served"
@@ -69,7 +69,7 @@ def test_a_rule_is_dropped_soon_after_the_world_changes(api: Api) -> None:
     )
 
 
-def _learn(api: Api, episodes: int = 12, seed: int = 3, **config: Any) -> World:
+def _learn(api: Api, episodes: int = 25, seed: int = 3, **config: Any) -> World:
     api.space("syn", **config)
     world = World(seed=seed)
     for episode in range(episodes):
@@ -91,7 +91,7 @@ def test_without_verification_drafts_are_served_at_once(api: Api) -> None:
 
 
 def test_with_verification_every_principle_was_tested_first(api: Api) -> None:
-    _learn(api, episodes=12)
+    _learn(api)
     principles = served_principles(api, "syn")
     assert principles
     for rule in principles:
@@ -99,6 +99,7 @@ def test_with_verification_every_principle_was_tested_first(api: Api) -> None:
         assert [h["change"] for h in history][:2] == ["draft", "promote"]
         assert rule["support"] >= 3
         assert rule["accuracy"] >= 0.85
+        assert rule["support"] >= 15  # the evidence bound: no principle from a lucky streak
 
 
 def test_without_resonance_every_cycle_drafts_from_every_cluster(api: Api) -> None:
@@ -137,8 +138,8 @@ def test_without_episodic_memory_nothing_is_learned(api: Api) -> None:
 
 
 def test_without_forgetting_principles_keep_their_importance(api: Api) -> None:
-    _learn(api, episodes=20, forgetting=False)
+    _learn(api, episodes=25, forgetting=False)
     assert all(p["importance"] == 1.0 for p in served_principles(api, "syn"))
     api.delete("/v1/spaces/syn")
-    _learn(api, episodes=20)
+    _learn(api, episodes=25)
     assert any(p["importance"] < 1.0 for p in served_principles(api, "syn"))

@@ -44,14 +44,14 @@ def test_learns_then_unlearns_over_http(client: httpx.Client) -> None:
         },
     ).raise_for_status()
     world = World(seed=11)
-    for episode in range(20):
+    for episode in range(30):
         play(client, "syn", world, episode)
     served = served_principles(client, "syn")
     assert {"key": "target_blocked_by_colors", "op": "nonempty"} in [p["when"] for p in served]
     assert all(truth(p) >= 0.95 for p in served), [p["statement"] for p in served]
     world.blocking_matters = False
     contradictions = 0
-    for episode in range(20, 50):
+    for episode in range(30, 60):
         items = world.episode(episode)
         contradictions += contradicts_blocking(items)
         play(client, "syn", world, episode, items=items)
@@ -75,7 +75,7 @@ def test_the_scheduler_consolidates_by_itself(client: httpx.Client) -> None:
     deadline = time.monotonic() + 60
     episode = 0
     while time.monotonic() < deadline and not serves_blocked_rule(client, "auto"):
-        if episode < 40:
+        if episode < 60:
             play(client, "auto", world, episode, consolidate=False)
             episode += 1
         time.sleep(0.4)

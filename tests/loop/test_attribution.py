@@ -11,9 +11,10 @@ from service.loop.verification import (
     demoted,
     judge_hypothesis,
     judge_principle,
+    lower_bound,
 )
 
-T = Thresholds()
+T = Thresholds(promote_evidence_z=0.0)  # the paper's lines, raw accuracy
 
 
 @pytest.mark.parametrize(
@@ -52,6 +53,20 @@ def test_three_clean_rounds_promote_a_fresh_hypothesis() -> None:
         verdicts.append(judge_hypothesis(record, T))
     assert verdicts == [Verdict.KEEP, Verdict.KEEP, Verdict.PROMOTE]
     assert record.confidence == pytest.approx(0.8)
+
+
+def test_the_evidence_bound_wants_more_than_a_lucky_streak() -> None:
+    strict = Thresholds()
+    assert lower_bound(3, 3, 1.64) < 0.85
+    assert judge_hypothesis(Record(confidence=0.9, support=3), strict) is Verdict.KEEP
+    assert judge_hypothesis(Record(confidence=0.9, support=16), strict) is Verdict.PROMOTE
+    assert judge_hypothesis(Record(confidence=0.9, support=15), strict) is Verdict.KEEP
+    # A rule right 70% of the time never clears it, however long it is watched.
+    assert (
+        judge_hypothesis(Record(confidence=0.9, support=700, contradict=300), strict)
+        is Verdict.KEEP
+    )
+    assert lower_bound(5, 10, 0.0) == 0.5
 
 
 def test_accuracy_gates_promotion() -> None:

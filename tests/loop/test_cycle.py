@@ -53,12 +53,12 @@ def test_only_experiences_after_the_draft_count() -> None:
 
 
 def test_promotion_folds_the_supporting_experiences() -> None:
-    rule = held(confidence=0.7, support=2, evidence=(1, 2))
+    rule = held(confidence=0.7, support=15, evidence=(1, 2))
     (judged,) = judge(
         [rule], [stored(3, False), stored(4, False, blocked=False)], 1, CycleSettings()
     )
     assert judged.verdict is Verdict.PROMOTE
-    assert judged.fold == (1, 2, 3)
+    assert judged.fold == (1, 2, 3)  # what supported it before and in this round
     (unfolded,) = judge([rule], [stored(3, False)], 1, CycleSettings(folding=False))
     assert unfolded.verdict is Verdict.PROMOTE
     assert unfolded.fold == ()
@@ -124,3 +124,67 @@ def test_only_clusters_with_new_surprises_are_drafted() -> None:
 
 def test_without_episodic_memory_nothing_is_drafted() -> None:
     assert _draft(CycleSettings(episodic=False), fresh_after=0) == (0, 0, [])
+
+
+def test_the_index_changes_nothing_but_speed() -> None:
+    import random
+
+    from service.loop.rules import Observed, required_equalities
+    from service.loop.rules import consistent as brute
+
+    rng = random.Random(4)
+    whens = [
+        {},
+        {"key": "slot", "op": "eq", "value": 3},
+        {"key": "flag", "op": "eq", "value": 1},
+        {"key": "flag", "op": "eq", "value": True},
+        {"all": [{"key": "slot", "op": "eq", "value": 2}, {"key": "c", "op": "nonempty"}]},
+        {"any": [{"key": "slot", "op": "eq", "value": 1}]},
+    ]
+    rules = [
+        Held(
+            RuleView(
+                id=str(n),
+                tier="hypothesis",
+                type="AVOID",
+                actions=frozenset({"insert"}) if n % 2 else frozenset(),
+                when=matcher_for(w),
+                expect="failure",
+                confidence=0.5,
+                requires=required_equalities(w),
+            ),
+            Record(confidence=0.5),
+            0,
+            False,
+            0,
+        )
+        for n, w in enumerate(whens)
+    ]
+    experiences = [
+        Stored(
+            Case(
+                i,
+                rng.choice(["insert", "pick"]),
+                {
+                    "slot": rng.choice([1, 2, 3, 3.0]),
+                    "flag": rng.choice([1, True]),
+                    "c": rng.choice([[], ["x"]]),
+                },
+                rng.random() < 0.5,
+            ),
+            True,
+        )
+        for i in range(1, 300)
+    ]
+    judged = {j.id: j.record for j in judge(rules, experiences, 1, CycleSettings())}
+    for rule in rules:
+        verdicts = [
+            brute(rule.view, Observed(s.case.action_type, s.case.state, s.case.success))
+            for s in experiences
+        ]
+        support = sum(1 for v in verdicts if v is True)
+        contradict = sum(1 for v in verdicts if v is False)
+        assert (judged[rule.view.id].support, judged[rule.view.id].contradict) == (
+            support,
+            contradict,
+        ), rule.view.id

@@ -2,35 +2,47 @@ from __future__ import annotations
 
 import math
 
-from service.loop.forgetting import DecayInput, Stored, collect, decay
+from service.loop.forgetting import (
+    DecayInput,
+    Stored,
+    carried,
+    collect,
+    importance_at,
+    retirements,
+)
 
 
-def test_unreinforced_principles_decay_and_reinforced_ones_do_not() -> None:
-    changed = decay(
-        [
-            DecayInput("a", 1.0, False, 3),
-            DecayInput("b", 1.0, False, 4),
-            DecayInput("c", 0.5, True, 0),
-        ],
-        episode=4,
-        gamma=0.995,
-        floor=0.2,
-    )
-    assert [(c.id, c.importance, c.retire) for c in changed] == [("a", 0.995, False)]
+def test_importance_decays_once_per_unreinforced_episode() -> None:
+    assert importance_at(1.0, reinforced_episode=3, clock=3, gamma=0.995) == 1.0
+    assert importance_at(1.0, 3, 4, 0.995) == 0.995
+    assert math.isclose(importance_at(0.8, 3, 13, 0.995), 0.8 * 0.995**10)
+    assert importance_at(1.0, 5, 3, 0.995) == 1.0  # reinforced in the episode under way
+    assert importance_at(0.5, 0, 500, 0.995, pinned=True) == 0.5
 
 
 def test_half_life_is_about_138_episodes() -> None:
-    importance = 1.0
-    for episode in range(1, 139):
-        (only,) = decay([DecayInput("a", importance, False, 0)], episode, 0.995, 0.0)
-        importance = only.importance
-    assert math.isclose(importance, 0.995**138)
-    assert 0.49 < importance < 0.51
+    assert 0.49 < importance_at(1.0, 0, 138, 0.995) < 0.51
+
+
+def test_reinforcement_carries_the_decayed_value_and_stops_the_clock() -> None:
+    # Reinforced during episode 11 after ten unreinforced ones: it keeps 0.995^10 and does
+    # not decay for episode 11 itself; the lazy form equals decaying it episode by episode.
+    stored = carried(1.0, reinforced_episode=1, clock=10, gamma=0.995)
+    eager = 1.0
+    for _ in range(2, 11):
+        eager *= 0.995
+    assert math.isclose(stored, 0.995**9)
+    assert math.isclose(stored, eager)
+    assert importance_at(stored, 11, 11, 0.995) == stored
 
 
 def test_retired_below_the_floor() -> None:
-    (only,) = decay([DecayInput("a", 0.2005, False, 0)], 10, 0.995, 0.2)
-    assert only.retire
+    principles = [
+        DecayInput("a", 0.2005, False, 0),
+        DecayInput("b", 1.0, False, 0),
+        DecayInput("c", 0.1, True, 0),
+    ]
+    assert retirements(principles, clock=1, gamma=0.995, floor=0.2) == ["a"]
 
 
 def test_nothing_collected_under_capacity() -> None:
