@@ -1561,7 +1561,7 @@ paths:
         schema:
           anyOf:
           - type: string
-            maxLength: 2000
+            maxLength: 1000
           - type: 'null'
           description: Text to rank by
           title: Q
@@ -1572,7 +1572,7 @@ paths:
         schema:
           anyOf:
           - type: string
-            maxLength: 20000
+            maxLength: 4000
           - type: 'null'
           description: The symbolic state as JSON
           title: State

@@ -23,9 +23,11 @@ def get_context(
     runtime: RuntimeDep,
     k: Annotated[int | None, Query(ge=0, le=50, description="Principles to serve")] = None,
     action_type: Annotated[str | None, Query(max_length=100)] = None,
-    q: Annotated[str | None, Query(max_length=2000, description="Text to rank by")] = None,
+    # Bounded so the whole request line stays under the HTTP parser's 80 KiB even when every
+    # character is a percent-encoded 4-byte one.
+    q: Annotated[str | None, Query(max_length=1000, description="Text to rank by")] = None,
     state: Annotated[
-        str | None, Query(max_length=20000, description="The symbolic state as JSON")
+        str | None, Query(max_length=4000, description="The symbolic state as JSON")
     ] = None,
 ) -> ContextRead:
     """The rules that apply to this action and state, ranked, and the prompt block."""

@@ -1,0 +1,84 @@
+"""One consolidation cycle at 500, 3,000 and 10,000 experiences (hashing embedder, induction).
+
+    python -m bench.consolidation [--sizes 500,3000,10000] [--repeat 3]
+
+In-process on a temporary SQLite database; the cycle's report splits read, decide and write.
+No language model is involved, so no LLM time is excluded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from fastapi.testclient import TestClient
+
+from service.app import create_app
+from service.db.engine import build_engine
+from service.db.migrate import upgrade
+from service.db.session import Database
+from service.operations.consolidation import run_cycle
+from service.settings import Settings
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.synthetic import World  # noqa: E402
+
+KEY = "pm_bench_" + "k" * 20
+
+
+def cycle(size: int, repeat: int) -> dict[str, Any]:
+    with tempfile.TemporaryDirectory() as tmp:
+        settings = Settings(_env_file=None, database_url=f"sqlite:///{tmp}/c.db",  # type: ignore[call-arg]
+                            admin_key=KEY, data_dir=Path(tmp), scheduler=False,
+                            rate_limit_per_second=0)
+        engine = build_engine(settings)
+        upgrade(engine)
+        engine.dispose()
+        world = World(seed=1)
+        with TestClient(create_app(settings)) as client:
+            headers = {"Authorization": f"Bearer {KEY}"}
+            client.post("/v1/spaces", headers=headers, json={
+                "name": "c", "task": {"name": "c"}, "config": {"n_max": size * 2}})
+            made = 0
+            episode = 0
+            while made < size:
+                items = world.episode(episode, steps=min(20, size - made))
+                client.post("/v1/spaces/c/experiences", headers=headers,
+                            json={"experiences": items})
+                made += len(items)
+                episode += 1
+        database = Database(build_engine(settings))
+        runs = []
+        for _ in range(repeat):
+            report = run_cycle(database, "c", "bench")
+            runs.append(report)
+        database.dispose()
+    first = runs[0]
+    return {"experiences": size, "first_cycle_ms": round(first.duration_ms, 1),
+            "read_ms": first.details["read_ms"], "decide_ms": first.details["think_ms"],
+            "write_ms": first.details["write_ms"], "clusters": first.clusters,
+            "drafted": first.drafted,
+            "later_cycle_ms_median": round(statistics.median(r.duration_ms for r in runs[1:]), 1)
+            if len(runs) > 1 else None}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", default="500,3000,10000")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--out", default="bench/results/consolidation.json")
+    args = parser.parse_args()
+    rows = [cycle(int(s), args.repeat) for s in args.sizes.split(",")]
+    for row in rows:
+        print(json.dumps(row))
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(rows, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
