@@ -26,7 +26,7 @@ from service.operations.consolidation import run_cycle
 from service.settings import Settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from tests.synthetic import World  # noqa: E402
+from tests.synthetic import World
 
 KEY = "pm_bench_" + "k" * 20
 

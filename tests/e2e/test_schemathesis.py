@@ -56,8 +56,9 @@ def test_fuzzing_finds_no_server_error_and_no_schema_break(
                 CHECKS,
                 "--max-time",
                 os.environ.get("PHYSMEM_FUZZ_SECONDS", "60"),
+                # One worker: with two, the tool trips over a race in its own code.
                 "--workers",
-                "2",
+                "1",
                 "--suppress-health-check",
                 "all",
                 "--seed",
