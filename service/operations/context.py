@@ -102,7 +102,7 @@ def build(
     state = parse_state(state_text)
     principles: list[ServedRuleData] = []
     hypotheses: list[ServedRuleData] = []
-    for rule in cache.get(session, space).for_action(action_type):
+    for rule in cache.get(session, space).candidates(action_type, state):
         if not _applies(rule.view, action_type, state):
             continue
         if rule.tier == "principle":

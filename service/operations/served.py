@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from sqlalchemy.orm import Session
 
-from service.loop.rules import RuleView
+from service.loop.rules import RuleView, index_key
 from service.models import Rule, Space
 from service.operations.rules import view
 from service.repositories.rules import RuleRepository
@@ -39,17 +39,41 @@ class ServedRuleData:
     view: RuleView
 
 
+Slot = tuple[str, Any]
+
+
 @dataclass(frozen=True)
 class Snapshot:
     rules: tuple[ServedRuleData, ...]
     by_id: dict[str, ServedRuleData]
-    # Rules by the action they speak about; rules about every action are under None.
-    by_action: dict[str | None, tuple[ServedRuleData, ...]]
+    # Rules by the action they speak about (None: about every action), split into those that
+    # require some key to equal some value (indexed by their first such equality) and the rest.
+    loose: dict[str | None, tuple[ServedRuleData, ...]]
+    keyed: dict[str | None, dict[tuple[str, Slot], tuple[ServedRuleData, ...]]]
 
-    def for_action(self, action: str | None) -> Sequence[ServedRuleData]:
-        if action is None:
+    def candidates(
+        self, action: str | None, state: Mapping[str, Any] | None
+    ) -> Sequence[ServedRuleData]:
+        """A superset of the rules that can apply: the predicate still decides."""
+        if action is None and state is None:
             return self.rules
-        return (*self.by_action.get(action, ()), *self.by_action.get(None, ()))
+        groups: list[str | None] = (
+            [action, None] if action is not None else list(self.loose.keys() | self.keyed.keys())
+        )
+        found: list[ServedRuleData] = []
+        for group in groups:
+            found.extend(self.loose.get(group, ()))
+            keyed = self.keyed.get(group, {})
+            if state is None:
+                for rules in keyed.values():
+                    found.extend(rules)
+                continue
+            for key, value in state.items():
+                slot = index_key(value)
+                if slot is not None:
+                    found.extend(keyed.get((key, slot), ()))
+        # A rule about several actions sits in several groups: keep its first place only.
+        return list({rule.id: rule for rule in found}.values())
 
 
 def _data(rule: Rule) -> ServedRuleData:
@@ -72,11 +96,21 @@ def _data(rule: Rule) -> ServedRuleData:
 
 def build(rules: Sequence[Rule]) -> Snapshot:
     data = tuple(_data(r) for r in rules)
-    by_action: dict[str | None, list[ServedRuleData]] = {}
+    loose: dict[str | None, list[ServedRuleData]] = {}
+    keyed: dict[str | None, dict[tuple[str, Slot], list[ServedRuleData]]] = {}
     for rule in data:
         for action in rule.actions or (None,):
-            by_action.setdefault(action, []).append(rule)
-    return Snapshot(data, {r.id: r for r in data}, {k: tuple(v) for k, v in by_action.items()})
+            if rule.view.requires and not rule.view.arms:
+                first = rule.view.requires[0]
+                keyed.setdefault(action, {}).setdefault(first, []).append(rule)
+            else:
+                loose.setdefault(action, []).append(rule)
+    return Snapshot(
+        data,
+        {r.id: r for r in data},
+        {k: tuple(v) for k, v in loose.items()},
+        {a: {k: tuple(v) for k, v in groups.items()} for a, groups in keyed.items()},
+    )
 
 
 class ServedCache:
