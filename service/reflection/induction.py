@@ -10,7 +10,7 @@ single one is pure. Verification then decides whether the draft holds.
 
 from __future__ import annotations
 
-import math
+import json
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -18,6 +18,7 @@ from itertools import combinations
 from typing import Any
 
 from physmem_client.predicates import Matcher, compile_predicate
+from scipy.special import betainc
 
 from service.loop.rules import fingerprint, statement_key
 from service.reflection.base import Brief, Case, Draft
@@ -139,16 +140,33 @@ def _is_sequence(conditions: Sequence[Mapping[str, Any]]) -> bool:
 
 
 def _tail(k: int, n: int, p: float) -> float:
-    """P(X >= k) for X ~ Binomial(n, p)."""
-    if p <= 0.0:
-        return 0.0 if k > 0 else 1.0
+    """P(X >= k) for X ~ Binomial(n, p), as the regularized incomplete beta I_p(k, n-k+1)."""
+    if k <= 0:
+        return 1.0
+    if k > n or p <= 0.0:
+        return 0.0
     if p >= 1.0:
         return 1.0
-    return sum(math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(k, n + 1))
+    return float(betainc(k, n - k + 1, p))
 
 
 class InductionDrafter:
+    """One instance per consolidation cycle (it caches scores for that cycle's population)."""
+
     name = "induction"
+
+    def __init__(self) -> None:
+        self._scores: dict[tuple[int, str, str], _Candidate] = {}
+        self._populations: dict[tuple[int, str], tuple[Sequence[Case], list[Case]]] = {}
+
+    def _population(self, everyone: Sequence[Case], action: str) -> list[Case]:
+        key = (id(everyone), action)
+        known = self._populations.get(key)
+        if known is None or known[0] is not everyone:
+            # The source list is kept with its subset, so its id cannot be reused meanwhile.
+            known = (everyone, [c for c in everyone if c.action_type == action])
+            self._populations[key] = known
+        return known[1]
 
     def draft(self, brief: Brief) -> list[Draft]:
         drafts: list[Draft] = []
@@ -156,7 +174,7 @@ class InductionDrafter:
         seen_statements = {statement_key(s) for s in brief.existing_statements}
         actions = Counter(case.action_type for case in brief.cluster)
         for action, _ in actions.most_common():
-            population = [c for c in brief.population if c.action_type == action]
+            population = self._population(brief.population, action)
             members = [c for c in brief.cluster if c.action_type == action]
             for draft in self._for_action(action, members, population, brief):
                 printed = fingerprint(draft.type, draft.actions, draft.when, draft.expect)
@@ -230,13 +248,26 @@ class InductionDrafter:
             chosen.append(candidate)
         return [self._write(action, c, outcome, total_failed) for c in chosen[: brief.limit]]
 
-    @staticmethod
-    def _score(conditions: tuple[dict[str, Any], ...], population: Sequence[Case]) -> _Candidate:
+    def _score(
+        self, conditions: tuple[dict[str, Any], ...], population: Sequence[Case]
+    ) -> _Candidate:
+        # Every cluster of a cycle scores against the same population: score each condition
+        # once per population and action.
+        key = (
+            id(population),
+            population[0].action_type if population else "",
+            json.dumps(conditions, sort_keys=True, default=str),
+        )
+        known = self._scores.get(key)
+        if known is not None:
+            return known
         tests: list[Matcher] = [compile_predicate(c) for c in conditions]
         matched = [c for c in population if all(test(c.state) for test in tests)]
-        return _Candidate(
+        scored = _Candidate(
             conditions, frozenset(c.id for c in matched), sum(1 for c in matched if not c.success)
         )
+        self._scores[key] = scored
+        return scored
 
     @staticmethod
     def _accepts(

@@ -113,3 +113,12 @@ def test_existing_rules_are_not_drafted_again() -> None:
 def test_support_threshold() -> None:
     few = cases(4)
     assert InductionDrafter().draft(brief(few, min_support=5)) == []
+
+
+def test_the_significance_test_holds_at_ten_thousand_experiences() -> None:
+    from service.reflection.induction import _tail
+
+    assert _tail(5, 5, 0.5) == 0.03125
+    assert _tail(9_000, 10_000, 0.5) < 1e-300  # no overflow on large samples
+    assert _tail(0, 10, 0.3) == 1.0
+    assert InductionDrafter().draft(brief(cases(10_000))) != []
