@@ -33,23 +33,32 @@ KEY = "pm_bench_" + "k" * 20
 
 def cycle(size: int, repeat: int) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp:
-        settings = Settings(_env_file=None, database_url=f"sqlite:///{tmp}/c.db",  # type: ignore[call-arg]
-                            admin_key=KEY, data_dir=Path(tmp), scheduler=False,
-                            rate_limit_per_second=0)
+        settings = Settings(
+            _env_file=None,
+            database_url=f"sqlite:///{tmp}/c.db",  # type: ignore[call-arg]
+            admin_key=KEY,
+            data_dir=Path(tmp),
+            scheduler=False,
+            rate_limit_per_second=0,
+        )
         engine = build_engine(settings)
         upgrade(engine)
         engine.dispose()
         world = World(seed=1)
         with TestClient(create_app(settings)) as client:
             headers = {"Authorization": f"Bearer {KEY}"}
-            client.post("/v1/spaces", headers=headers, json={
-                "name": "c", "task": {"name": "c"}, "config": {"n_max": size * 2}})
+            client.post(
+                "/v1/spaces",
+                headers=headers,
+                json={"name": "c", "task": {"name": "c"}, "config": {"n_max": size * 2}},
+            )
             made = 0
             episode = 0
             while made < size:
                 items = world.episode(episode, steps=min(20, size - made))
-                client.post("/v1/spaces/c/experiences", headers=headers,
-                            json={"experiences": items})
+                client.post(
+                    "/v1/spaces/c/experiences", headers=headers, json={"experiences": items}
+                )
                 made += len(items)
                 episode += 1
         database = Database(build_engine(settings))
@@ -59,12 +68,18 @@ def cycle(size: int, repeat: int) -> dict[str, Any]:
             runs.append(report)
         database.dispose()
     first = runs[0]
-    return {"experiences": size, "first_cycle_ms": round(first.duration_ms, 1),
-            "read_ms": first.details["read_ms"], "decide_ms": first.details["think_ms"],
-            "write_ms": first.details["write_ms"], "clusters": first.clusters,
-            "drafted": first.drafted,
-            "later_cycle_ms_median": round(statistics.median(r.duration_ms for r in runs[1:]), 1)
-            if len(runs) > 1 else None}
+    return {
+        "experiences": size,
+        "first_cycle_ms": round(first.duration_ms, 1),
+        "read_ms": first.details["read_ms"],
+        "decide_ms": first.details["think_ms"],
+        "write_ms": first.details["write_ms"],
+        "clusters": first.clusters,
+        "drafted": first.drafted,
+        "later_cycle_ms_median": round(statistics.median(r.duration_ms for r in runs[1:]), 1)
+        if len(runs) > 1
+        else None,
+    }
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """Context latency against the number of principles, beside /healthz on the same connection.
 
-    python -m bench.context_latency [--principles 100,1000,10000] [--experiences 1000,100000]
+python -m bench.context_latency [--principles 100,1000,10000] [--experiences 1000,100000]
 """
 
 from __future__ import annotations
@@ -18,12 +18,23 @@ from bench._server import percentile, service
 
 
 def _principles(n: int) -> list[dict[str, Any]]:
-    rules = [{"type": "AVOID", "statement": f"Avoid insert when slot {i} is taken.",
-              "actions": ["insert"], "when": {"key": "slot", "op": "eq", "value": i}}
-             for i in range(n - 1)]
-    rules.append({"type": "AVOID", "statement": "Avoid insert while the slot is blocked.",
-                  "actions": ["insert"],
-                  "when": {"key": "target_blocked_by_colors", "op": "nonempty"}})
+    rules = [
+        {
+            "type": "AVOID",
+            "statement": f"Avoid insert when slot {i} is taken.",
+            "actions": ["insert"],
+            "when": {"key": "slot", "op": "eq", "value": i},
+        }
+        for i in range(n - 1)
+    ]
+    rules.append(
+        {
+            "type": "AVOID",
+            "statement": "Avoid insert while the slot is blocked.",
+            "actions": ["insert"],
+            "when": {"key": "target_blocked_by_colors", "op": "nonempty"},
+        }
+    )
     return rules
 
 
@@ -36,22 +47,31 @@ def _timed(client: httpx.Client, method: str, url: str, n: int, **kwargs: Any) -
     return spent
 
 
-def measure(client: httpx.Client, principles: int, experiences: int,
-            samples: int) -> dict[str, Any]:
+def measure(
+    client: httpx.Client, principles: int, experiences: int, samples: int
+) -> dict[str, Any]:
     space = f"c{principles}-{experiences}"
     client.post("/v1/spaces", json={"name": space, "task": {"name": space}}).raise_for_status()
     rules = _principles(principles)
     for start in range(0, len(rules), 5000):
-        client.post(f"/v1/spaces/{space}/import",
-                    json={"principles": rules[start:start + 5000]}).raise_for_status()
+        client.post(
+            f"/v1/spaces/{space}/import", json={"principles": rules[start : start + 5000]}
+        ).raise_for_status()
     rng = random.Random(1)
     for start in range(0, experiences, 1000):
-        batch = [{"client_id": f"e{start + i}", "episode": str((start + i) // 20),
-                  "action": {"type": "insert"}, "outcome": {"success": rng.random() < 0.5},
-                  "symbolic_state": {"slot": rng.randrange(50), "progress": rng.random()}}
-                 for i in range(min(1000, experiences - start))]
-        client.post(f"/v1/spaces/{space}/experiences",
-                    json={"experiences": batch}).raise_for_status()
+        batch = [
+            {
+                "client_id": f"e{start + i}",
+                "episode": str((start + i) // 20),
+                "action": {"type": "insert"},
+                "outcome": {"success": rng.random() < 0.5},
+                "symbolic_state": {"slot": rng.randrange(50), "progress": rng.random()},
+            }
+            for i in range(min(1000, experiences - start))
+        ]
+        client.post(
+            f"/v1/spaces/{space}/experiences", json={"experiences": batch}
+        ).raise_for_status()
     state = json.dumps({"action_type": "insert", "slot": 7, "target_blocked_by_colors": ["r"]})
     params = {"action_type": "insert", "state": state}
     _timed(client, "GET", f"/v1/spaces/{space}/context", 50, params=params)  # warm the cache
@@ -59,7 +79,8 @@ def measure(client: httpx.Client, principles: int, experiences: int,
     health = _timed(client, "GET", "/healthz", samples)
     served = client.get(f"/v1/spaces/{space}/context", params=params).json()
     return {
-        "principles": principles, "experiences": experiences,
+        "principles": principles,
+        "experiences": experiences,
         "context_p50_ms": round(percentile(context, 50) * 1000, 3),
         "context_p99_ms": round(percentile(context, 99) * 1000, 3),
         "healthz_p50_ms": round(percentile(health, 50) * 1000, 3),
@@ -77,8 +98,12 @@ def main() -> None:
     parser.add_argument("--out", default="bench/results/context_latency.json")
     args = parser.parse_args()
     rows = []
-    with service() as (url, key, _), httpx.Client(
-            base_url=url, headers={"Authorization": f"Bearer {key}"}, timeout=120) as client:
+    with (
+        service() as (url, key, _),
+        httpx.Client(
+            base_url=url, headers={"Authorization": f"Bearer {key}"}, timeout=120
+        ) as client,
+    ):
         for experiences in (int(x) for x in args.experiences.split(",")):
             for principles in (int(x) for x in args.principles.split(",")):
                 row = measure(client, principles, experiences, args.samples)

@@ -205,7 +205,7 @@ def main() -> None:
     )
     parser.add_argument("--url")
     parser.add_argument("--database-url")
-    parser.add_argument("--out", default="bench/results/load.json")
+    parser.add_argument("--out", default="bench/results/load_rate2.json")
     args = parser.parse_args()
     with service(args.url, args.database_url) as (url, key, _):
         result = asyncio.run(

@@ -245,8 +245,52 @@ class AsyncMemoryClient:
             return finish(call, response)
         raise exhausted(call, response, error)
 
+    async def create_space(
+        self, name: str, task: TaskCard, config: Mapping[str, Any] | None = None
+    ) -> Space:
+        return await self._run(calls.create_space(name, task, config))
+
     async def get_space(self, space: str | None = None) -> Space:
         return await self._run(calls.get_space(space or self.space))
+
+    async def list_spaces(self) -> list[Space]:
+        return await self._run(calls.list_spaces())
+
+    async def configure(self, config: Mapping[str, Any], space: str | None = None) -> Space:
+        return await self._run(calls.configure_space(space or self.space, config))
+
+    async def delete_space(self, space: str) -> None:
+        await self._run(calls.delete_space(space))
+
+    async def experiences(self, **filters: Any) -> list[StoredExperience]:
+        return await self._run(calls.experiences(self.space, **filters))
+
+    async def rules(
+        self, tier: str = "principle", status: str | None = None, action_type: str | None = None
+    ) -> list[Rule]:
+        found: list[Rule] = []
+        cursor: str | None = None
+        while True:
+            page, cursor = await self._run(
+                calls.rules(self.space, TIERS[tier], status, action_type, cursor)
+            )
+            found += page
+            if cursor is None:
+                return found
+
+    async def delete_rule(self, rule: Rule) -> None:
+        await self._run(calls.delete_rule(self.space, TIERS[rule.tier], rule.id, rule.etag))
+
+    async def history(self, rule_id: str, tier: str = "principle") -> list[RuleChange]:
+        return await self._run(calls.history(self.space, TIERS[tier], rule_id))
+
+    async def create_key(
+        self, role: str, spaces: Sequence[str] | None = None, name: str = ""
+    ) -> ApiKey:
+        return await self._run(calls.create_key(role, spaces, name))
+
+    async def revoke_key(self, key_id: str) -> None:
+        await self._run(calls.revoke_key(key_id))
 
     async def record(self, experience: Experience) -> RecordResult:
         return (await self._run(calls.record(self.space, [experience])))[0]

@@ -118,9 +118,14 @@ def test_episode_ends_even_on_an_exception(server: Server) -> None:
 def test_async_client(server: Server) -> None:
     async def flow() -> tuple[int, float]:
         async with AsyncMemoryClient(server.url, ADMIN, "lab", retry=FAST) as client:
-            with MemoryClient(server.url, ADMIN) as sync:
-                sync.create_space("lab", TaskCard(name="lab"))
-            await client.add_rule(AVOID)
+            await client.create_space("lab", TaskCard(name="lab"))
+            assert [s.name for s in await client.list_spaces()] == ["lab"]
+            rule = await client.add_rule(AVOID)
+            assert [r.id for r in await client.rules()] == [rule.id]
+            assert [h.change for h in await client.history(rule.id)] == ["create"]
+            key = await client.create_key("planner", ["lab"])
+            assert key.key is not None
+            await client.revoke_key(key.id)
             items = [Experience.model_validate(e) for e in World(seed=1).episode(0)]
             results = await client.record_many(items)
             await client.end_episode("0", True)
