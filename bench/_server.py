@@ -11,6 +11,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import httpx
 
@@ -88,3 +89,25 @@ def rss_mb(pid: int) -> float:
         if line.startswith("VmRSS:"):
             return int(line.split()[1]) / 1024
     return float("nan")
+
+
+@contextmanager
+def migrated_settings(key: str) -> Iterator[Any]:
+    """Settings for an in-process app on a temporary, migrated SQLite database."""
+    from service.db.engine import build_engine
+    from service.db.migrate import upgrade
+    from service.settings import Settings
+
+    with tempfile.TemporaryDirectory() as tmp:
+        settings = Settings(
+            _env_file=None,
+            database_url=f"sqlite:///{tmp}/bench.db",  # type: ignore[call-arg]
+            admin_key=key,
+            data_dir=Path(tmp),
+            scheduler=False,
+            rate_limit_per_second=0,
+        )
+        engine = build_engine(settings)
+        upgrade(engine)
+        engine.dispose()
+        yield settings

@@ -12,18 +12,16 @@ import argparse
 import json
 import statistics
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from fastapi.testclient import TestClient
 
+from bench._server import migrated_settings
 from service.app import create_app
 from service.db.engine import build_engine
-from service.db.migrate import upgrade
 from service.db.session import Database
 from service.operations.consolidation import run_cycle
-from service.settings import Settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.synthetic import World
@@ -32,18 +30,7 @@ KEY = "pm_bench_" + "k" * 20
 
 
 def cycle(size: int, repeat: int) -> dict[str, Any]:
-    with tempfile.TemporaryDirectory() as tmp:
-        settings = Settings(
-            _env_file=None,
-            database_url=f"sqlite:///{tmp}/c.db",  # type: ignore[call-arg]
-            admin_key=KEY,
-            data_dir=Path(tmp),
-            scheduler=False,
-            rate_limit_per_second=0,
-        )
-        engine = build_engine(settings)
-        upgrade(engine)
-        engine.dispose()
+    with migrated_settings(KEY) as settings:
         world = World(seed=1)
         with TestClient(create_app(settings)) as client:
             headers = {"Authorization": f"Bearer {KEY}"}

@@ -13,16 +13,13 @@ import argparse
 import json
 import statistics
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from fastapi.testclient import TestClient
 
+from bench._server import migrated_settings
 from service.app import create_app
-from service.db.engine import build_engine
-from service.db.migrate import upgrade
-from service.settings import Settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.conftest import Api
@@ -34,30 +31,18 @@ LYING = json.dumps({"key": "lying", "op": "eq", "value": True})
 
 
 def run(z: float, seed: int, episodes: int) -> dict[str, Any]:
-    with tempfile.TemporaryDirectory() as tmp:
-        settings = Settings(
-            _env_file=None,
-            database_url=f"sqlite:///{tmp}/l.db",  # type: ignore[call-arg]
-            admin_key=KEY,
-            data_dir=Path(tmp),
-            scheduler=False,
-            rate_limit_per_second=0,
-        )
-        engine = build_engine(settings)
-        upgrade(engine)
-        engine.dispose()
-        with TestClient(create_app(settings)) as client:
-            api = Api(client, KEY)
-            api.space("syn", promote_evidence_z=z)
-            world = World(seed=seed)
-            learned: dict[str, int] = {}
-            false: set[str] = set()
-            for episode in range(episodes):
-                play(api, "syn", world, episode)
-                for rule in served_principles(api, "syn"):
-                    learned.setdefault(json.dumps(rule["when"]), episode)
-                    if truth(rule) < 0.95:
-                        false.add(rule["statement"])
+    with migrated_settings(KEY) as settings, TestClient(create_app(settings)) as client:
+        api = Api(client, KEY)
+        api.space("syn", promote_evidence_z=z)
+        world = World(seed=seed)
+        learned: dict[str, int] = {}
+        false: set[str] = set()
+        for episode in range(episodes):
+            play(api, "syn", world, episode)
+            for rule in served_principles(api, "syn"):
+                learned.setdefault(json.dumps(rule["when"]), episode)
+                if truth(rule) < 0.95:
+                    false.add(rule["statement"])
     return {
         "seed": seed,
         "blocked": learned.get(BLOCKED),
