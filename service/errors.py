@@ -34,10 +34,6 @@ class PreconditionFailed(DomainError):
     status = 412
 
 
-class PayloadTooLarge(DomainError):
-    status = 413
-
-
 class Invalid(DomainError):
     """Input that parses but makes no sense here (validation beyond the schema)."""
 

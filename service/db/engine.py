@@ -68,7 +68,3 @@ def _sqlite_engine(settings: Settings, url: str) -> Engine:
             connection.exec_driver_sql("BEGIN")
 
     return engine
-
-
-def is_sqlite(engine: Engine) -> bool:
-    return engine.dialect.name == "sqlite"

@@ -67,21 +67,6 @@ class Judged:
     fold: tuple[int, ...] = ()
 
 
-@dataclass
-class Outcome:
-    judged: list[Judged] = field(default_factory=list)
-    drafts: list[Draft] = field(default_factory=list)
-    clusters: int = 0
-    drafted_from: int = 0
-
-    def count(self, verdict: Verdict) -> int:
-        return sum(1 for j in self.judged if j.verdict is verdict)
-
-    @property
-    def folded(self) -> set[int]:
-        return {eid for j in self.judged for eid in j.fold}
-
-
 Embed = Callable[[Sequence[Case]], NDArray[np.float32]]
 DraftFn = Callable[[Brief], list[Draft]]
 

@@ -77,10 +77,6 @@ def expectation(rule: RuleView, action_type: str, state: Mapping[str, Any]) -> s
     return rule.expect
 
 
-def matches(rule: RuleView, observed: Observed) -> bool:
-    return expectation(rule, observed.action_type, observed.state) is not None
-
-
 def consistent(rule: RuleView, observed: Observed) -> bool | None:
     """True or False when the rule predicted this outcome's kind; None when it said nothing."""
     expected = expectation(rule, observed.action_type, observed.state)

@@ -111,7 +111,8 @@ def _read_and_decide(session: Session, space: Space) -> _Reading:
     config = config_of(space)
     settings = cycle_settings(config)
     rules = RuleRepository(session)
-    held_rules = list(rules.under_verification(space.id))
+    # What a cycle attributes is what is served: hypotheses under test, active principles.
+    held_rules = list(rules.served(space.id))
     oldest = min((r.attributed_through for r in held_rules), default=space.consolidated_through)
     rows = ExperienceRepository(session).for_cycle(space.id, oldest, READ_LIMIT)
     stored = [Stored(_case(r), r.surprise) for r in rows]

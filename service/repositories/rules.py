@@ -67,10 +67,6 @@ class RuleRepository:
             )
         ).all()
 
-    def under_verification(self, space_id: int) -> Sequence[Rule]:
-        """Hypotheses under test and active principles: what a cycle attributes."""
-        return self.served(space_id)
-
     def statements(self, space_id: int) -> list[str]:
         return list(self.session.scalars(select(Rule.statement).where(Rule.space_id == space_id)))
 
