@@ -65,6 +65,27 @@ async def pace(rate: float, rng: random.Random) -> None:
         await asyncio.sleep(rng.expovariate(rate))
 
 
+async def timed(
+    client: Connection,
+    spent: list[float],
+    errors: list[str],
+    ok: tuple[int, ...],
+    method: str,
+    path: str,
+    body: Any = None,
+    params: dict[str, Any] | None = None,
+) -> None:
+    """One request: its latency goes to ``spent``, anything but an ``ok`` status to errors."""
+    started = time.perf_counter()
+    try:
+        status, _ = await client.request(method, path, body, params)
+        if status not in ok:
+            errors.append(str(status))
+    except (OSError, ValueError) as error:
+        errors.append(type(error).__name__)
+    spent.append(time.perf_counter() - started)
+
+
 async def robot(
     client: Connection,
     n: int,
@@ -88,26 +109,20 @@ async def robot(
             "outcome": {"success": not state["target_blocked_by_colors"]},
             "symbolic_state": state,
         }
-        started = time.perf_counter()
-        try:
-            status, _ = await client.request("POST", "/v1/spaces/load/experiences", body)
-            if status not in (200, 201):
-                errors.append(str(status))
-        except (OSError, ValueError) as error:
-            errors.append(type(error).__name__)
-        seen["record"].append(time.perf_counter() - started)
+        await timed(
+            client, seen["record"], errors, (200, 201), "POST", "/v1/spaces/load/experiences", body
+        )
         step += 1
         if step == EPISODE_STEPS:
-            started = time.perf_counter()
-            try:
-                status, _ = await client.request(
-                    "POST", f"/v1/spaces/load/episodes/r{n}-{episode}/end", {"success": True}
-                )
-                if status != 200:
-                    errors.append(str(status))
-            except (OSError, ValueError) as error:
-                errors.append(type(error).__name__)
-            seen["end"].append(time.perf_counter() - started)
+            await timed(
+                client,
+                seen["end"],
+                errors,
+                (200,),
+                "POST",
+                f"/v1/spaces/load/episodes/r{n}-{episode}/end",
+                {"success": True},
+            )
             step, episode = 0, episode + 1
 
 
@@ -125,16 +140,15 @@ async def planner(
         await pace(rate, rng)
         budget[0] -= 1
         state = json.dumps({**rng.choice(STATES), "slot": rng.randrange(400)})
-        started = time.perf_counter()
-        try:
-            status, _ = await client.request(
-                "GET", "/v1/spaces/load/context", params={"action_type": "insert", "state": state}
-            )
-            if status != 200:
-                errors.append(str(status))
-        except (OSError, ValueError) as error:
-            errors.append(type(error).__name__)
-        seen["context"].append(time.perf_counter() - started)
+        await timed(
+            client,
+            seen["context"],
+            errors,
+            (200,),
+            "GET",
+            "/v1/spaces/load/context",
+            params={"action_type": "insert", "state": state},
+        )
 
 
 async def run(

@@ -182,7 +182,7 @@ def create(
     space = space_for(session, principal, space_name, Permission.RULE_WRITE)
     values = row_values(space, tier, body, "operator")
     repository = RuleRepository(session)
-    duplicate = repository.fingerprints(space.id).get(values["fingerprint"])
+    duplicate = repository.with_fingerprint(space.id, values["fingerprint"])
     if duplicate is not None:
         raise Conflict(f"rule {duplicate} already says this (same type, actions and predicate)")
     rule = repository.add(Rule(**values))
@@ -274,8 +274,8 @@ def update(
         change = _move(rule, body.status, space.episodes_ended)
     rule.fingerprint = fingerprint(rule.type, rule.actions, rule.when, rule.expect, rule.arms)
     if "when" in fields or "actions" in fields:
-        duplicate = repository.fingerprints(space.id).get(rule.fingerprint)
-        if duplicate is not None and duplicate != rule.id:
+        duplicate = repository.with_fingerprint(space.id, rule.fingerprint, other_than=rule.id)
+        if duplicate is not None:
             raise Conflict(f"rule {duplicate} already says this (same type, actions and predicate)")
     rule.version += 1
     rule.updated_at = utcnow()

@@ -107,6 +107,16 @@ class RuleRepository:
             return set()
         return set(self.session.scalars(select(Rule.id).where(Rule.id.in_(ids))))
 
+    def with_fingerprint(
+        self, space_id: int, fingerprint: str, other_than: str | None = None
+    ) -> str | None:
+        """The id of another rule in the space that says the same thing (indexed lookup)."""
+        query = select(Rule.id).where(Rule.space_id == space_id, Rule.fingerprint == fingerprint)
+        if other_than is not None:
+            query = query.where(Rule.id != other_than)
+        found = self.session.scalar(query.limit(1))
+        return None if found is None else str(found)
+
     def fingerprints(self, space_id: int) -> dict[str, str]:
         rows = self.session.execute(
             select(Rule.fingerprint, Rule.id).where(Rule.space_id == space_id)
