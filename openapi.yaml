@@ -623,6 +623,67 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+  /v1/spaces/{space}/keyframes/{name}:
+    get:
+      tags:
+      - experiences
+      summary: Get Keyframe
+      description: A keyframe an experience carried inline; its `observation.keyframes[].uri` links here.
+      operationId: getKeyframe
+      security:
+      - HTTPBearer: []
+      parameters:
+      - name: space
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Space
+      - name: name
+        in: path
+        required: true
+        schema:
+          type: string
+          maxLength: 80
+          pattern: ^[0-9a-f]{64}\.(png|jpg|webp)$
+          title: Name
+      responses:
+        '200':
+          description: The image, as stored
+          content:
+            image/png: {}
+            image/jpeg: {}
+            image/webp: {}
+        '401':
+          description: No key, or an unknown or revoked one
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '403':
+          description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: No such space or record
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
   /v1/spaces/{space}/hypotheses:
     get:
       tags:
@@ -2347,11 +2408,7 @@ components:
           description: A JSON object of at most 256 keys and items in all, 4 levels deep, strings up to
             2000 characters
         observation:
-          additionalProperties: true
-          type: object
-          title: Observation
-          description: A JSON object of at most 256 keys and items in all, 4 levels deep, strings up to
-            2000 characters
+          $ref: '#/components/schemas/Observation'
         applied_principles:
           items:
             type: string
@@ -2607,6 +2664,160 @@ components:
       - created_by
       - created_at
       title: KeyRead
+    Keyframe:
+      properties:
+        role:
+          type: string
+          maxLength: 50
+          minLength: 1
+          title: Role
+          default: frame
+          examples:
+          - before
+        data:
+          anyOf:
+          - type: string
+            maxLength: 4194304
+          - type: 'null'
+          title: Data
+          description: base64
+        media_type:
+          anyOf:
+          - type: string
+            enum:
+            - image/png
+            - image/jpeg
+            - image/webp
+          - type: 'null'
+          title: Media Type
+        uri:
+          anyOf:
+          - type: string
+            maxLength: 2000
+            pattern: ^(https?|file|s3|gs)://\S+$
+          - type: 'null'
+          title: Uri
+      additionalProperties: false
+      type: object
+      title: Keyframe
+      description: 'One image of the step: inline (base64, stored by the service) or a URI it keeps.'
+    Observation:
+      properties:
+        keyframes:
+          items:
+            $ref: '#/components/schemas/Keyframe'
+          type: array
+          maxItems: 8
+          title: Keyframes
+      additionalProperties: true
+      type: object
+      title: Observation
+      description: 'What the robot saw: ``keyframes`` plus any other bounded JSON fields.'
+    OpenAIReflection:
+      properties:
+        base_url:
+          type: string
+          maxLength: 2083
+          minLength: 1
+          format: uri
+          title: Base Url
+          description: Ends before /chat/completions, e.g. http://host/v1
+        model:
+          type: string
+          maxLength: 200
+          minLength: 1
+          title: Model
+        api_key_env:
+          anyOf:
+          - type: string
+            pattern: ^[A-Za-z_][A-Za-z0-9_]{0,127}$
+          - type: 'null'
+          title: Api Key Env
+          description: Env var with key
+        timeout_seconds:
+          type: number
+          maximum: 600.0
+          exclusiveMinimum: 0.0
+          title: Timeout Seconds
+          default: 60.0
+        max_retries:
+          type: integer
+          maximum: 10.0
+          minimum: 0.0
+          title: Max Retries
+          default: 2
+        backoff_seconds:
+          type: number
+          maximum: 60.0
+          minimum: 0.0
+          title: Backoff Seconds
+          default: 0.5
+        max_concurrency:
+          type: integer
+          maximum: 64.0
+          minimum: 1.0
+          title: Max Concurrency
+          default: 2
+        max_tokens:
+          type: integer
+          maximum: 32000.0
+          minimum: 64.0
+          title: Max Tokens
+          default: 1200
+        temperature:
+          type: number
+          maximum: 2.0
+          minimum: 0.0
+          title: Temperature
+          default: 0.0
+        json_mode:
+          type: boolean
+          title: Json Mode
+          description: Send response_format json_object
+          default: true
+        vision:
+          type: boolean
+          title: Vision
+          description: Attach keyframes as image parts
+          default: false
+        max_images_per_cycle:
+          type: integer
+          maximum: 64.0
+          minimum: 0.0
+          title: Max Images Per Cycle
+          default: 8
+        samples_per_cluster:
+          type: integer
+          maximum: 5.0
+          minimum: 3.0
+          title: Samples Per Cluster
+          default: 4
+        max_clusters_per_cycle:
+          type: integer
+          maximum: 100.0
+          minimum: 1.0
+          title: Max Clusters Per Cycle
+          default: 8
+        fallback:
+          type: string
+          enum:
+          - induction
+          - none
+          title: Fallback
+          description: What drafts when the endpoint cannot be reached
+          default: induction
+      additionalProperties: false
+      type: object
+      required:
+      - base_url
+      - model
+      title: OpenAIReflection
+      description: 'An OpenAI-compatible chat-completions endpoint for the ``openai`` drafter.
+
+
+        The key is never stored: ``api_key_env`` names an environment variable of the service
+
+        that holds it (unset for local servers that need none).'
     Outcome:
       properties:
         success:
@@ -2767,6 +2978,54 @@ components:
       - surprise
       - active_rules
       title: RecordResult
+    ReflectionUsage:
+      properties:
+        cycles:
+          type: integer
+          title: Cycles
+        requests:
+          type: integer
+          title: Requests
+        prompt_tokens:
+          type: integer
+          title: Prompt Tokens
+        completion_tokens:
+          type: integer
+          title: Completion Tokens
+        images:
+          type: integer
+          title: Images
+        seconds:
+          type: number
+          title: Seconds
+        rejected:
+          additionalProperties:
+            type: integer
+          type: object
+          title: Rejected
+        failed:
+          additionalProperties:
+            type: integer
+          type: object
+          title: Failed
+        fallbacks:
+          type: integer
+          title: Fallbacks
+      type: object
+      required:
+      - cycles
+      - requests
+      - prompt_tokens
+      - completion_tokens
+      - images
+      - seconds
+      - rejected
+      - failed
+      - fallbacks
+      title: ReflectionUsage
+      description: 'What the reflection model spent over the cycles listed in ``reports`` (each report''s
+
+        ``details.llm`` has the figures of its own cycle).'
     RuleChangeRead:
       properties:
         id:
@@ -3465,6 +3724,10 @@ components:
           - minilm
           title: Embedder
           default: hashing
+        openai:
+          anyOf:
+          - $ref: '#/components/schemas/OpenAIReflection'
+          - type: 'null'
       additionalProperties: false
       type: object
       title: SpaceConfig
@@ -3654,6 +3917,10 @@ components:
             - minilm
           - type: 'null'
           title: Embedder
+        openai:
+          anyOf:
+          - $ref: '#/components/schemas/OpenAIReflection'
+          - type: 'null'
       additionalProperties: false
       type: object
       title: SpaceConfigPatch
@@ -3749,6 +4016,8 @@ components:
             $ref: '#/components/schemas/ConsolidationReportRead'
           type: array
           title: Reports
+        reflection:
+          $ref: '#/components/schemas/ReflectionUsage'
       type: object
       required:
       - space
@@ -3757,6 +4026,7 @@ components:
       - tiers
       - resonance
       - reports
+      - reflection
       title: StatsRead
     TaskCard:
       properties:

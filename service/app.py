@@ -27,6 +27,7 @@ from service.operations.keys import Authenticator
 from service.operations.served import ServedCache
 from service.ratelimit import RateLimiter
 from service.settings import Settings
+from service.storage.keyframes import KeyframeStore
 
 log = logging.getLogger("physmem")
 
@@ -61,8 +62,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings()
     database = Database(build_engine(settings))
     metrics = Metrics()
+    keyframes = KeyframeStore(settings.keyframe_dir, settings.keyframe_max_bytes)
     consolidator = Consolidator(
-        database, SpaceLocks(database.engine, settings.data_dir / "locks"), metrics
+        database, SpaceLocks(database.engine, settings.data_dir / "locks"), metrics, keyframes
     )
     runtime = Runtime(
         settings=settings,
@@ -72,6 +74,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         consolidator=consolidator,
         limiter=RateLimiter(settings.rate_limit_per_second, settings.rate_limit_burst),
         served=ServedCache(),
+        keyframes=keyframes,
         head_revision=head_revision(),
     )
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import threading
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 Labels = tuple[tuple[str, str], ...]
 
@@ -92,10 +93,47 @@ class Metrics:
         self.experiences = Counter("physmem_experiences_recorded_total", "Experiences stored")
         self.surprises = Counter("physmem_surprises_total", "Experiences with rho < 1")
         self.consolidations = Counter("physmem_consolidations_total", "Consolidation cycles")
+        self.llm_requests = Counter("physmem_llm_requests_total", "Reflection model requests")
+        self.llm_tokens = Counter("physmem_llm_tokens_total", "Reflection model tokens")
+        self.llm_rejected = Counter(
+            "physmem_llm_drafts_rejected_total", "Model drafts or replies rejected, by reason"
+        )
+        self.llm_failures = Counter(
+            "physmem_llm_failures_total", "Reflection requests that gave nothing, by reason"
+        )
+        self.llm_fallbacks = Counter(
+            "physmem_llm_fallbacks_total", "Clusters drafted by induction as the model was down"
+        )
+
+    def consolidated(self, space: str, trigger: str, details: Mapping[str, Any]) -> None:
+        """Count one cycle and what its drafter spent (from the cycle report's details)."""
+        self.consolidations.inc(space=space, trigger=trigger)
+        llm = details.get("llm") or {}
+        if llm.get("requests"):
+            self.llm_requests.inc(llm["requests"], space=space)
+        for kind in ("prompt", "completion"):
+            if llm.get(f"{kind}_tokens"):
+                self.llm_tokens.inc(llm[f"{kind}_tokens"], space=space, kind=kind)
+        for reason, count in (llm.get("rejected") or {}).items():
+            self.llm_rejected.inc(count, space=space, reason=reason)
+        for reason, count in (llm.get("failed") or {}).items():
+            self.llm_failures.inc(count, space=space, reason=reason)
+        if llm.get("fallbacks"):
+            self.llm_fallbacks.inc(llm["fallbacks"], space=space)
 
     def render(self, gauges: list[str]) -> str:
         lines: list[str] = []
-        for instrument in (self.requests, self.experiences, self.surprises, self.consolidations):
+        for instrument in (
+            self.requests,
+            self.experiences,
+            self.surprises,
+            self.consolidations,
+            self.llm_requests,
+            self.llm_tokens,
+            self.llm_rejected,
+            self.llm_failures,
+            self.llm_fallbacks,
+        ):
             lines += instrument.render()
         lines += self.latency.render()
         lines += gauges

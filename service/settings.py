@@ -16,6 +16,9 @@ class Settings(BaseSettings):
     data_dir: Path = Field(default=Path("var"), description="Folder for the SQLite file and blobs")
     admin_key: SecretStr | None = Field(default=None, description="Bootstrap admin key secret")
     max_body_bytes: int = Field(default=1024 * 1024, ge=1024)
+    keyframe_max_bytes: int = Field(
+        default=512 * 1024, ge=1024, description="Largest inline keyframe image, decoded"
+    )
     max_batch: int = Field(default=1000, ge=1, description="Experiences per batch POST")
     max_import: int = Field(default=5000, ge=1, description="Rules per import call")
     sqlite_synchronous: Literal["OFF", "NORMAL", "FULL", "EXTRA"] = "NORMAL"
@@ -28,6 +31,11 @@ class Settings(BaseSettings):
     rate_limit_burst: int = Field(default=400, ge=1)
     cors_origins: list[str] = Field(default_factory=list, description="Empty: CORS off")
     log_level: str = "INFO"
+
+    @property
+    def keyframe_dir(self) -> Path:
+        """Inline keyframes; replicas on one PostgreSQL need this folder shared."""
+        return self.data_dir / "keyframes"
 
     def resolved_database_url(self) -> str:
         if self.database_url:

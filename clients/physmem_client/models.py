@@ -259,6 +259,7 @@ class Stats(_Response):
     tiers: dict[str, int]
     resonance: list[dict[str, Any]]
     reports: list[ConsolidationReport]
+    reflection: dict[str, Any] = Field(default_factory=dict)  # model requests and tokens
 
 
 class ApiKey(_Response):

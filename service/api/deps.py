@@ -20,6 +20,7 @@ from service.operations.served import ServedCache
 from service.ratelimit import RateLimiter, retry_after_header
 from service.schemas.common import ErrorBody
 from service.settings import Settings
+from service.storage.keyframes import KeyframeStore
 
 
 @dataclass
@@ -33,6 +34,7 @@ class Runtime:
     consolidator: Consolidator
     limiter: RateLimiter
     served: ServedCache
+    keyframes: KeyframeStore
     head_revision: str | None
 
 

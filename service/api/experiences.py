@@ -43,10 +43,14 @@ def record_experiences(
     response: Response,
 ) -> RecordResult | RecordBatchResult:
     """Store one experience, or a batch as `{"experiences": [...]}`; answers rho and surprise."""
+    batch = isinstance(body, ExperienceBatch)
+    items = body.experiences if isinstance(body, ExperienceBatch) else [body]
+    # Images are decoded before the write transaction opens, so no lock waits on Pillow.
+    frames = experiences.check_keyframes(state.keyframes, items)
     with work as db:
-        batch = isinstance(body, ExperienceBatch)
-        items = body.experiences if isinstance(body, ExperienceBatch) else [body]
-        recorded = experiences.record(db, who, space, items, state.settings.max_batch, state.served)
+        recorded = experiences.record(
+            db, who, space, items, state.settings.max_batch, state.served, state.keyframes, frames
+        )
         if recorded.created == 0:
             response.status_code = status.HTTP_200_OK
             response.headers[REPLAYED] = "true"
@@ -95,3 +99,30 @@ def end_episode(
         if not first:
             response.headers[REPLAYED] = "true"
         return result
+
+
+@router.get(
+    "/keyframes/{name}",
+    operation_id="getKeyframe",
+    response_class=Response,
+    responses={
+        **errors(403, 404),
+        200: {
+            "description": "The image, as stored",
+            "content": {"image/png": {}, "image/jpeg": {}, "image/webp": {}},
+        },
+    },
+)
+def get_keyframe(
+    space: str,
+    name: Annotated[str, Path(max_length=80, pattern=r"^[0-9a-f]{64}\.(png|jpg|webp)$")],
+    work: WorkDep,
+    who: PrincipalDep,
+    state: RuntimeDep,
+) -> Response:
+    """A keyframe an experience carried inline; its `observation.keyframes[].uri` links here."""
+    with work as db:
+        media_type, data = experiences.keyframe(db, who, space, name, state.keyframes)
+    return Response(
+        data, media_type=media_type, headers={"Cache-Control": "private, max-age=86400"}
+    )

@@ -1,16 +1,48 @@
-"""Embedders: ``hashing`` (scikit-learn, no model, the default) and ``minilm`` (optional)."""
+"""Embedders: ``hashing`` (scikit-learn, no model, the default) and ``minilm`` (the
+``semantic`` extra). Both embed symbolic states for clustering and texts for ranking."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import logging
+from collections.abc import Mapping, Sequence
+from functools import lru_cache
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-from service.embedding import hashing
-from service.reflection.base import Case
+from service.embedding import hashing, minilm
+
+log = logging.getLogger("physmem.embedding")
 
 
-def embed_cases(name: str, cases: Sequence[Case]) -> NDArray[np.float32]:
-    """State vectors for clustering. Only ``hashing`` exists so far; other names use it."""
-    return hashing.embed_states([case.state for case in cases])
+class Embedder(Protocol):
+    name: str
+    dimensions: int
+    stored: bool  # worth keeping per experience (a model), or cheaper to recompute
+
+    def states(self, states: Sequence[Mapping[str, Any]]) -> NDArray[np.float32]: ...
+
+    def similarity(self, query: str, texts: Sequence[str]) -> NDArray[np.float32]: ...
+
+
+class Hashing:
+    name = "hashing"
+    dimensions = hashing.DIMENSIONS
+    stored = False
+
+    def states(self, states: Sequence[Mapping[str, Any]]) -> NDArray[np.float32]:
+        return hashing.embed_states(states)
+
+    def similarity(self, query: str, texts: Sequence[str]) -> NDArray[np.float32]:
+        return hashing.similarity(query, texts)
+
+
+@lru_cache(maxsize=4)
+def embedder_for(name: str) -> Embedder:
+    """The embedder a space asks for; ``hashing`` when ``minilm`` is not installed."""
+    if name == "minilm":
+        if minilm.available():
+            return minilm.MiniLM()
+        log.warning("embedder 'minilm' needs the semantic extra; using 'hashing'")
+    return Hashing()

@@ -15,6 +15,7 @@ from service.models import ConsolidationReport, Space
 from service.operations.common import config_of
 from service.operations.consolidation import run_cycle
 from service.repositories.spaces import SpaceRepository
+from service.storage.keyframes import KeyframeStore
 
 log = logging.getLogger("physmem.jobs")
 
@@ -42,6 +43,13 @@ class Consolidator:
     database: Database
     locks: SpaceLocks
     metrics: Metrics
+    keyframes: KeyframeStore | None = None
+
+    def _cycle(self, name: str, trigger: str) -> ConsolidationReport:
+        load = self.keyframes.load if self.keyframes is not None else None
+        report = run_cycle(self.database, name, trigger, load)
+        self.metrics.consolidated(name, trigger, report.details)
+        return report
 
     def run(
         self, space_id: int, space_name: str, trigger: str, wait: float
@@ -50,9 +58,7 @@ class Consolidator:
         with self.locks.hold(space_id, wait) as held:
             if not held:
                 return None
-            report = run_cycle(self.database, space_name, trigger)
-        self.metrics.consolidations.inc(space=space_name, trigger=trigger)
-        return report
+            return self._cycle(space_name, trigger)
 
     def run_now(self, space_id: int, space_name: str) -> ConsolidationReport:
         report = self.run(space_id, space_name, "manual", wait=60.0)
@@ -76,8 +82,7 @@ class Consolidator:
                 with self.locks.hold(space_id, 0.0) as held:
                     if not held or not self._still_due(name):
                         continue
-                    reports.append(run_cycle(self.database, name, reason))
-                self.metrics.consolidations.inc(space=name, trigger=reason)
+                    reports.append(self._cycle(name, reason))
             except Exception:  # one broken space must not starve the others
                 log.exception("consolidation of space %s failed", name)
         return reports

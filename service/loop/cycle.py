@@ -24,7 +24,7 @@ from service.loop.verification import (
     judge_hypothesis,
     judge_principle,
 )
-from service.reflection.base import Brief, Case, Draft
+from service.reflection.base import Brief, Case, Draft, DraftFailed
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,6 +142,18 @@ def judge(
     return judged
 
 
+@dataclass(frozen=True, slots=True)
+class Drafting:
+    """What drafting did: clusters found, clusters drafted from, the drafts, and the
+    clusters whose drafter failed (their reasons; their news stays for the next cycle)."""
+
+    clusters: int = 0
+    used: int = 0
+    drafts: list[Draft] = field(default_factory=list)
+    failures: list[str] = field(default_factory=list)
+    retry_after: int | None = None
+
+
 def draft(
     experiences: Sequence[Stored],
     fresh_after: int,
@@ -152,15 +164,16 @@ def draft(
     fingerprints: frozenset[str],
     settings: CycleSettings,
     folded: set[int],
-) -> tuple[int, int, list[Draft]]:
+) -> Drafting:
     """Cluster the unexplained experiences and draft from the clusters with news in them.
 
-    Returns (clusters, clusters drafted from, drafts). A cluster has news when it holds a
-    surprise recorded since the last cycle; with the resonance filter off, every cluster does.
+    A cluster has news when it holds a surprise recorded since the last cycle; with the
+    resonance filter off, every cluster does. A cluster whose drafter fails keeps its news:
+    ``retry_after`` says how far the next cycle's "since" may advance so it is tried again.
     """
     pool = [s for s in experiences if s.case.id not in folded]
     if not settings.episodic or len(pool) < settings.cluster_min_size:
-        return 0, 0, []
+        return Drafting()
     # Identical states embed alike under any embedder: embed and cluster each state once.
     rows: dict[str, int] = {}
     firsts: list[Case] = []
@@ -181,10 +194,12 @@ def draft(
     used = 0
     known_prints = set(fingerprints)
     known_statements = list(statements)
+    failures: list[str] = []
+    retry_after: int | None = None
     for group in groups:
         members = [pool[i] for i in group]
-        news = any(m.surprise and m.case.id > fresh_after for m in members)
-        if settings.resonance and not news:
+        fresh = [m.case.id for m in members if m.surprise and m.case.id > fresh_after]
+        if settings.resonance and not fresh:
             continue
         used += 1
         brief = Brief(
@@ -197,11 +212,19 @@ def draft(
             min_support=settings.thresholds.promote_support,
             min_purity=settings.thresholds.promote_accuracy,
         )
-        for made in make(brief):
+        try:
+            made_here = make(brief)
+        except DraftFailed as failed:
+            failures.append(failed.reason)
+            if fresh:
+                first = min(fresh) - 1
+                retry_after = first if retry_after is None else min(retry_after, first)
+            continue
+        for made in made_here:
             printed = fingerprint(made.type, made.actions, made.when, made.expect)
             if printed in known_prints:
                 continue
             known_prints.add(printed)
             known_statements.append(made.statement)
             drafts.append(made)
-    return len(groups), used, drafts
+    return Drafting(len(groups), used, drafts, failures, retry_after)

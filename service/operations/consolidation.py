@@ -4,26 +4,32 @@ the next cycle, so the loop never overwrites a person's change."""
 
 from __future__ import annotations
 
+import json
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.db.session import Database
-from service.embedding import embed_cases
+from service.embedding import Embedder, embedder_for
 from service.errors import NotFound
 from service.loop.attribution import Record
-from service.loop.cycle import CycleSettings, Held, Judged, Stored, draft, judge
+from service.loop.cycle import CycleSettings, Drafting, Held, Judged, Stored, draft, judge
 from service.loop.rules import fingerprint
 from service.loop.verification import Thresholds, Verdict
 from service.models import ConsolidationReport, Experience, Rule, Space
 from service.operations.common import config_of, new_rule_id, space_for
 from service.operations.episodes import collect_episodic
-from service.operations.rules import record_change, snapshot, view
-from service.reflection.base import Case, Draft
+from service.operations.rules import record_change, view
+from service.operations.rules import snapshot as snapshot_of
+from service.reflection.base import Case, Drafter, Usage
+from service.reflection.chat import ImageLoader
 from service.reflection.registry import drafter_for
 from service.repositories.experiences import ExperienceRepository
 from service.repositories.reports import ReportRepository
@@ -60,6 +66,10 @@ def cycle_settings(config: SpaceConfig) -> CycleSettings:
 
 
 def _case(row: Experience) -> Case:
+    frames = row.observation.get("keyframes") if isinstance(row.observation, dict) else None
+    refs = tuple(
+        str(f["ref"]) for f in frames or () if isinstance(f, dict) and isinstance(f.get("ref"), str)
+    )
     return Case(
         id=row.id,
         action_type=row.action_type,
@@ -67,6 +77,7 @@ def _case(row: Experience) -> Case:
         success=row.success,
         fail_tag=row.fail_tag,
         text=str(row.action.get("text", "")),
+        keyframes=refs,
     )
 
 
@@ -87,85 +98,144 @@ def _held(rule: Rule) -> Held:
     )
 
 
+def state_key(state: dict[str, Any]) -> str:
+    return json.dumps(state, sort_keys=True, default=str)
+
+
 @dataclass
-class _Reading:
+class _Snapshot:
+    """Everything a cycle decides on, as plain data: no session is open while it thinks."""
+
     space_id: int
+    name: str
     episode: int
     surprises: int
     fresh_after: int
     newest: int
     config: SpaceConfig
     task: dict[str, Any]
+    held: list[Held]
     versions: dict[str, int]
-    judged: list[Judged]
-    drafts: list[Draft]
-    clusters: int
-    drafted_from: int
-    experiences: int
+    stored: list[Stored]
+    folded: set[int]
+    vectors: dict[str, bytes]
+    fingerprints: frozenset[str]
+    statements: list[str]
     read_ms: float
+
+
+@dataclass
+class _Reading:
+    snapshot: _Snapshot
+    judged: list[Judged]
+    drafting: Drafting
+    usage: Usage
+    source: str
+    new_vectors: dict[int, bytes]
     think_ms: float
 
 
-def _read_and_decide(session: Session, space: Space) -> _Reading:
+def _read(session: Session, space: Space) -> _Snapshot:
     started = time.perf_counter()
     config = config_of(space)
-    settings = cycle_settings(config)
     rules = RuleRepository(session)
     # What a cycle attributes is what is served: hypotheses under test, active principles.
     held_rules = list(rules.served(space.id))
     oldest = min((r.attributed_through for r in held_rules), default=space.consolidated_through)
     rows = ExperienceRepository(session).for_cycle(space.id, oldest, READ_LIMIT)
-    stored = [Stored(_case(r), r.surprise) for r in rows]
-    fingerprints = frozenset(rules.fingerprints(space.id))
-    statements = rules.statements(space.id)
-    read_ms = (time.perf_counter() - started) * 1000
-    started = time.perf_counter()
-    held = [_held(r) for r in held_rules]
-    judged = judge(held, stored, space.episodes_ended, settings)
-    folded_now = {eid for j in judged for eid in j.fold}
-    unfolded = [s for s, row in zip(stored, rows, strict=True) if not row.folded]
-    drafter = drafter_for(config.reflection)
-    clusters, used, drafts = draft(
-        unfolded,
-        space.consolidated_through,
-        lambda cases: embed_cases(config.embedder, cases),
-        drafter.draft,
-        space.task,
-        statements,
-        fingerprints,
-        settings,
-        folded_now,
-    )
-    return _Reading(
+    vectors: dict[str, bytes] = {}
+    if embedder_for(config.embedder).stored:
+        for row in rows:
+            if row.embedding is not None:
+                vectors.setdefault(state_key(row.symbolic_state), row.embedding)
+    return _Snapshot(
         space_id=space.id,
+        name=space.name,
         episode=space.episodes_ended,
         surprises=space.pending_surprises,
         fresh_after=space.consolidated_through,
         newest=max((r.id for r in rows), default=space.consolidated_through),
         config=config,
-        task=space.task,
+        task=dict(space.task),
+        held=[_held(r) for r in held_rules],
         versions={r.id: r.version for r in held_rules},
+        stored=[Stored(_case(r), r.surprise) for r in rows],
+        folded={r.id for r in rows if r.folded},
+        vectors=vectors,
+        fingerprints=frozenset(rules.fingerprints(space.id)),
+        statements=list(rules.statements(space.id)),
+        read_ms=(time.perf_counter() - started) * 1000,
+    )
+
+
+def _embedding(
+    embedder: Embedder, known: dict[str, bytes], fresh: dict[int, bytes]
+) -> Callable[[Sequence[Case]], NDArray[np.float32]]:
+    """State vectors, reusing the ones stored with earlier experiences of the same state;
+    new ones are collected in ``fresh`` (by experience id) for the write phase to keep."""
+
+    def embed(cases: Sequence[Case]) -> NDArray[np.float32]:
+        if not embedder.stored:
+            return embedder.states([c.state for c in cases])
+        out = np.zeros((len(cases), embedder.dimensions), dtype=np.float32)
+        missing: list[int] = []
+        for index, case in enumerate(cases):
+            raw = known.get(state_key(dict(case.state)))
+            if raw is not None and len(raw) == 4 * embedder.dimensions:
+                out[index] = np.frombuffer(raw, dtype=np.float32)
+            else:
+                missing.append(index)
+        if missing:
+            computed = embedder.states([cases[i].state for i in missing])
+            for vector, index in zip(computed, missing, strict=True):
+                out[index] = vector
+                fresh[cases[index].id] = vector.astype(np.float32).tobytes()
+        return out
+
+    return embed
+
+
+def _decide(snapshot: _Snapshot, drafter: Drafter) -> _Reading:
+    started = time.perf_counter()
+    settings = cycle_settings(snapshot.config)
+    judged = judge(snapshot.held, snapshot.stored, snapshot.episode, settings)
+    folded_now = {eid for j in judged for eid in j.fold}
+    unfolded = [s for s in snapshot.stored if s.case.id not in snapshot.folded]
+    new_vectors: dict[int, bytes] = {}
+    drafting = draft(
+        unfolded,
+        snapshot.fresh_after,
+        _embedding(embedder_for(snapshot.config.embedder), snapshot.vectors, new_vectors),
+        drafter.draft,
+        snapshot.task,
+        snapshot.statements,
+        snapshot.fingerprints,
+        settings,
+        folded_now,
+    )
+    return _Reading(
+        snapshot=snapshot,
         judged=judged,
-        drafts=drafts,
-        clusters=clusters,
-        drafted_from=used,
-        experiences=len(rows),
-        read_ms=read_ms,
+        drafting=drafting,
+        usage=drafter.usage,
+        source=drafter.name,
+        new_vectors=new_vectors,
         think_ms=(time.perf_counter() - started) * 1000,
     )
 
 
 def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
     counts = {"promoted": 0, "refuted": 0, "demoted": 0, "folded": 0, "skipped": 0}
+    snapshot = reading.snapshot
     experiences = ExperienceRepository(session)
     rules = RuleRepository(session).locked([j.id for j in reading.judged])
     now = utcnow()
     for judged in reading.judged:
         rule = rules.get(judged.id)
-        if rule is None or rule.version != reading.versions.get(judged.id):
+        if rule is None or rule.version != snapshot.versions.get(judged.id):
             counts["skipped"] += 1  # deleted or edited by an operator since the read
             continue
-        before = snapshot(rule) if judged.verdict is not Verdict.KEEP else None
+        before = snapshot_of(rule) if judged.verdict is not Verdict.KEEP else None
         record = judged.record
         rule.confidence, rule.support, rule.contradict = (
             record.confidence,
@@ -175,15 +245,15 @@ def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
         rule.recent, rule.evidence_ids = list(record.recent), list(record.evidence)
         rule.attributed_through = judged.attributed_through
         if judged.verdict is Verdict.PROMOTE:
-            rule.tier, rule.status, rule.promoted_episode = "principle", "active", reading.episode
-            rule.reinforced_episode = reading.episode
+            rule.tier, rule.status, rule.promoted_episode = "principle", "active", snapshot.episode
+            rule.reinforced_episode = snapshot.episode
             counts["promoted"] += 1
         elif judged.verdict is Verdict.REFUTE:
             rule.status = "refuted"
             counts["refuted"] += 1
         elif judged.verdict is Verdict.DEMOTE:
             rule.tier, rule.status = "hypothesis", "testing"
-            rule.created_episode = reading.episode  # its time in working memory starts again
+            rule.created_episode = snapshot.episode  # its time in working memory starts again
             counts["demoted"] += 1
         if before is not None:
             rule.version += 1
@@ -191,16 +261,17 @@ def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
             session.flush()
             record_change(session, rule, _CHANGE[judged.verdict], None, before, now)
         if judged.fold:
-            counts["folded"] += experiences.fold(reading.space_id, rule.id, judged.fold)
+            counts["folded"] += experiences.fold(snapshot.space_id, rule.id, judged.fold)
     return counts
 
 
-def _store_drafts(session: Session, space: Space, reading: _Reading, source: str) -> int:
+def _store_drafts(session: Session, space: Space, reading: _Reading) -> int:
     rules = RuleRepository(session)
+    snapshot = reading.snapshot
     known = set(rules.fingerprints(space.id))
-    direct = not reading.config.verification
+    direct = not snapshot.config.verification
     stored = 0
-    for made in reading.drafts:
+    for made in reading.drafting.drafts:
         printed = fingerprint(made.type, made.actions, made.when, made.expect)
         if printed in known:
             continue
@@ -222,18 +293,18 @@ def _store_drafts(session: Session, space: Space, reading: _Reading, source: str
                 expect=made.expect,
                 arms=[],
                 fingerprint=printed,
-                confidence=reading.config.initial_confidence,
+                confidence=snapshot.config.initial_confidence,
                 importance=1.0,
                 support=0,
                 contradict=0,
                 evidence_ids=[],
                 recent=[],
-                source=source,
-                attributed_through=reading.newest,
-                created_episode=reading.episode,
-                reinforced_episode=reading.episode,
+                source=made.source or reading.source,
+                attributed_through=snapshot.newest,
+                created_episode=snapshot.episode,
+                reinforced_episode=snapshot.episode,
                 reinforcements=0,
-                promoted_episode=reading.episode if direct else None,
+                promoted_episode=snapshot.episode if direct else None,
                 version=1,
                 created_at=now,
                 updated_at=now,
@@ -244,42 +315,78 @@ def _store_drafts(session: Session, space: Space, reading: _Reading, source: str
     return stored
 
 
-def run_cycle(database: Database, space_name: str, trigger: str) -> ConsolidationReport:
-    """Read, decide, write. The caller holds the space's consolidation lock."""
+def _details(reading: _Reading, skipped: int, write_ms: float) -> dict[str, Any]:
+    snapshot, drafting = reading.snapshot, reading.drafting
+    return {
+        "surprises": snapshot.surprises,
+        "experiences_read": len(snapshot.stored),
+        "clusters_with_news": drafting.used,
+        "rules_judged": len(reading.judged),
+        "skipped_edited": skipped,
+        "drafter": reading.source,
+        "draft_failures": len(drafting.failures),
+        "embedded": len(reading.new_vectors),
+        "llm": reading.usage.as_dict(),
+        "read_ms": round(snapshot.read_ms, 3),
+        "think_ms": round(reading.think_ms, 3),
+        "llm_ms": round(reading.usage.seconds * 1000, 3),
+        "write_ms": round(write_ms, 3),
+    }
+
+
+def run_cycle(
+    database: Database,
+    space_name: str,
+    trigger: str,
+    load_image: ImageLoader | None = None,
+) -> ConsolidationReport:
+    """Read, decide (with no transaction open, as a model may take seconds), write.
+    The caller holds the space's consolidation lock."""
     started = time.perf_counter()
     with database.unit_of_work(write=False) as session:
         space = SpaceRepository(session).by_name(space_name)
         if space is None:
             raise NotFound(f"no space {space_name!r}")
-        reading = _read_and_decide(session, space)
-        source = drafter_for(reading.config.reflection).name
+        snapshot = _read(session, space)
+    drafter = drafter_for(snapshot.config, space_name, load_image)
+    reading = _decide(snapshot, drafter)
     write_started = time.perf_counter()
     with database.unit_of_work() as session:
         space = SpaceRepository(session).by_name(space_name)
-        if space is None or space.id != reading.space_id:
+        if space is None or space.id != snapshot.space_id:
             raise NotFound(f"space {space_name!r} went away during consolidation")
         counts = _apply_judgement(session, reading)
-        drafted = _store_drafts(session, space, reading, source)
+        drafted = _store_drafts(session, space, reading)
+        if reading.new_vectors:
+            ExperienceRepository(session).store_embeddings(reading.new_vectors)
         if reading.judged or drafted:
             SpaceRepository(session).touch_rules(space.id)
         collected = 0
-        if reading.config.forgetting:
+        if snapshot.config.forgetting:
             collected = collect_episodic(
                 session,
                 space,
                 space.episodes_ended,
-                reading.config.n_max,
-                reading.config.folded_ttl_episodes,
+                snapshot.config.n_max,
+                snapshot.config.folded_ttl_episodes,
             )
+        # A cluster whose drafter failed keeps its news (and one pending surprise, so the
+        # scheduler comes back to it) for the next cycle.
+        retry = reading.drafting.retry_after
         SpaceRepository(session).mark_consolidated(
-            space.id, space.episodes_ended, reading.surprises, reading.newest, utcnow()
+            space.id,
+            space.episodes_ended,
+            snapshot.surprises,
+            snapshot.newest if retry is None else min(snapshot.newest, retry),
+            utcnow(),
+            keep_pending=retry is not None,
         )
         report = ReportRepository(session).add(
             ConsolidationReport(
                 space_id=space.id,
                 trigger=trigger,
                 episode=space.episodes_ended,
-                clusters=reading.clusters,
+                clusters=reading.drafting.clusters,
                 drafted=drafted,
                 promoted=counts["promoted"],
                 refuted=counts["refuted"],
@@ -287,17 +394,9 @@ def run_cycle(database: Database, space_name: str, trigger: str) -> Consolidatio
                 folded=counts["folded"],
                 collected=collected,
                 duration_ms=(time.perf_counter() - started) * 1000,
-                details={
-                    "surprises": reading.surprises,
-                    "experiences_read": reading.experiences,
-                    "clusters_with_news": reading.drafted_from,
-                    "rules_judged": len(reading.judged),
-                    "skipped_edited": counts["skipped"],
-                    "drafter": source,
-                    "read_ms": round(reading.read_ms, 3),
-                    "think_ms": round(reading.think_ms, 3),
-                    "write_ms": round((time.perf_counter() - write_started) * 1000, 3),
-                },
+                details=_details(
+                    reading, counts["skipped"], (time.perf_counter() - write_started) * 1000
+                ),
             )
         )
         session.expunge(report)

@@ -7,10 +7,12 @@ import json
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
-from service.embedding.hashing import similarity
+from service.embedding import embedder_for
 from service.errors import Invalid
 from service.loop.forgetting import importance_at
 from service.loop.retrieval import (
@@ -71,6 +73,7 @@ def _rank(
     k: int,
     resonance: bool,
     importance: Callable[[ServedRuleData], float],
+    similarity: Callable[[str, Sequence[str]], NDArray[np.float32]],
 ) -> list[ServedRule]:
     """Score every candidate, then build answers for the top k only."""
     if k <= 0 or not rules:
@@ -116,8 +119,14 @@ def build(
             return rule.importance
         return importance_at(rule.importance, rule.reinforced_episode, clock, gamma, rule.pinned)
 
+    relate = embedder_for(config.embedder).similarity
     top = _rank(
-        principles, q, config.principles_in_prompt if k is None else k, config.resonance, importance
+        principles,
+        q,
+        config.principles_in_prompt if k is None else k,
+        config.resonance,
+        importance,
+        relate,
     )
     testing = _rank(
         hypotheses,
@@ -125,6 +134,7 @@ def build(
         config.hypotheses_in_prompt if config.working_memory else 0,
         config.resonance,
         importance,
+        relate,
     )
     block = prompt_block(
         [Line(p.type, p.statement, p.confidence) for p in top],

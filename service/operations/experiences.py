@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from sqlalchemy import update
 from sqlalchemy.exc import IntegrityError
@@ -11,7 +12,7 @@ from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.db.base import utcnow
-from service.errors import Conflict, Invalid
+from service.errors import Conflict, Invalid, NotFound
 from service.loop.forgetting import carried
 from service.loop.resonance import active_rules, resonance
 from service.loop.rules import Observed, RuleView
@@ -24,6 +25,7 @@ from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceRepository
 from service.schemas.common import Page
 from service.schemas.experience import ExperienceCreate, ExperienceRead, RecordResult
+from service.storage.keyframes import Checked, KeyframeStore
 
 ATTEMPTS = 3
 
@@ -83,6 +85,57 @@ class Recorded:
     created: int
 
 
+Frames = list[list[Checked | None]]
+
+
+def check_keyframes(store: KeyframeStore, items: Sequence[ExperienceCreate]) -> Frames:
+    """Decode every inline keyframe of a request before anything is written: one bad image
+    and the whole request is a 422 with nothing stored. ``None`` marks a URI keyframe."""
+    checked: Frames = []
+    for index, item in enumerate(items):
+        frames = item.observation.keyframes
+        where = (
+            "experiences[{}].observation.keyframes[{}]"
+            if len(items) > 1
+            else ("observation.keyframes[{1}]")
+        )
+        checked.append(
+            [
+                store.check(f.model_dump(), where.format(index, n)) if f.data is not None else None
+                for n, f in enumerate(frames)
+            ]
+        )
+    return checked
+
+
+def _observation(
+    item: ExperienceCreate, frames: list[Checked | None], store: KeyframeStore, space: Space
+) -> dict[str, Any]:
+    observation = item.observation.model_dump(mode="json", exclude={"keyframes"})
+    if not item.observation.keyframes:
+        return observation
+    kept: list[dict[str, Any]] = []
+    for frame, checked in zip(item.observation.keyframes, frames, strict=True):
+        if checked is None:
+            kept.append({"role": frame.role, "uri": frame.uri, "media_type": frame.media_type})
+            continue
+        ref = store.save(space.id, checked)
+        kept.append(
+            {
+                "role": checked.role,
+                "ref": ref,
+                "uri": f"/v1/spaces/{space.name}/keyframes/{ref.split('/', 1)[1]}",
+                "media_type": checked.media_type,
+                "sha256": checked.sha256,
+                "bytes": len(checked.data),
+                "width": checked.width,
+                "height": checked.height,
+            }
+        )
+    observation["keyframes"] = kept
+    return observation
+
+
 def record(
     session: Session,
     principal: Principal,
@@ -90,14 +143,17 @@ def record(
     items: Sequence[ExperienceCreate],
     max_batch: int,
     cache: ServedCache,
+    store: KeyframeStore,
+    frames: Frames | None = None,
 ) -> Recorded:
     if len(items) > max_batch:
         raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
     space = space_for(session, principal, space_name, Permission.EXPERIENCE_WRITE)
+    checked = check_keyframes(store, items) if frames is None else frames
     for attempt in range(ATTEMPTS):
         try:
             with session.begin_nested():
-                return _record(session, space, items, cache)
+                return _record(session, space, items, cache, store, checked)
         except IntegrityError:
             # Another writer stored one of these client_ids first; the next pass replays it.
             if attempt == ATTEMPTS - 1:
@@ -106,7 +162,12 @@ def record(
 
 
 def _record(
-    session: Session, space: Space, items: Sequence[ExperienceCreate], cache: ServedCache
+    session: Session,
+    space: Space,
+    items: Sequence[ExperienceCreate],
+    cache: ServedCache,
+    store: KeyframeStore,
+    frames: Frames,
 ) -> Recorded:
     config = config_of(space)
     experiences = ExperienceRepository(session)
@@ -148,7 +209,7 @@ def _record(
             outcome=item.outcome.model_dump(mode="json"),
             context=item.context,
             symbolic_state=item.symbolic_state,
-            observation=item.observation,
+            observation=_observation(item, frames[index], store, space),
             applied={"principles": item.applied_principles, "hypotheses": item.applied_hypotheses},
             active_rules=list(echo.active),
             rho=echo.rho,
@@ -216,3 +277,14 @@ def page(
         items=[read(r) for r in rows],
         next_cursor=encode_cursor(rows[-1].id) if more else None,
     )
+
+
+def keyframe(
+    session: Session, principal: Principal, space_name: str, name: str, store: KeyframeStore
+) -> tuple[str, bytes]:
+    """A stored keyframe image of the space, by the file name its experience gives."""
+    space = space_for(session, principal, space_name, Permission.EXPERIENCE_READ)
+    loaded = store.load(f"{space.id}/{name}")
+    if loaded is None:
+        raise NotFound(f"no keyframe {name!r} in space {space_name!r}")
+    return loaded

@@ -1,9 +1,10 @@
 from __future__ import annotations
 
+from pydantic import ValidationError
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
-from service.errors import Conflict, Forbidden, PreconditionFailed
+from service.errors import Conflict, Forbidden, Invalid, PreconditionFailed
 from service.models import Space
 from service.operations.common import encode_cursor, require, space_for, str_cursor
 from service.repositories.spaces import SpaceRepository
@@ -47,7 +48,7 @@ def create(
     repository = SpaceRepository(session)
     if repository.by_name(body.name) is not None:
         raise Conflict(f"space {body.name!r} exists")
-    config = SpaceConfig.model_validate({**defaults, **body.config.model_dump(exclude_none=True)})
+    config = _validated({**defaults, **body.config.model_dump(exclude_none=True)})
     return repository.add(
         Space(
             name=body.name,
@@ -77,6 +78,15 @@ def get(session: Session, principal: Principal, name: str) -> Space:
     return space_for(session, principal, name, Permission.SPACE_READ)
 
 
+def _validated(config: dict[str, object]) -> SpaceConfig:
+    """The merged config, or a 422 naming what is wrong with it (checks across fields)."""
+    try:
+        return SpaceConfig.model_validate(config)
+    except ValidationError as error:
+        problems = "; ".join(e["msg"] for e in error.errors())
+        raise Invalid(f"config: {problems}") from error
+
+
 def update(
     session: Session, principal: Principal, name: str, body: SpaceUpdate, if_match: str | None
 ) -> Space:
@@ -86,7 +96,7 @@ def update(
         space.task = body.task.model_dump(mode="json")
     if body.config is not None:
         merged = {**space.config, **body.config.model_dump(exclude_none=True)}
-        space.config = SpaceConfig.model_validate(merged).model_dump(mode="json")
+        space.config = _validated(merged).model_dump(mode="json")
     space.version += 1
     session.flush()
     return space

@@ -1,5 +1,9 @@
 from __future__ import annotations
 
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
@@ -9,7 +13,7 @@ from service.repositories.experiences import ExperienceRepository
 from service.repositories.reports import ReportRepository
 from service.repositories.rules import RuleRepository
 from service.schemas.report import ConsolidationReportRead
-from service.schemas.stats import EpisodeResonance, StatsRead, TierCounts
+from service.schemas.stats import EpisodeResonance, ReflectionUsage, StatsRead, TierCounts
 
 EPISODES_SHOWN = 200
 REPORTS_SHOWN = 50
@@ -48,4 +52,24 @@ def stats(session: Session, principal: Principal, space_name: str) -> StatsRead:
             for e in episodes
         ],
         reports=[ConsolidationReportRead.model_validate(r, from_attributes=True) for r in reports],
+        reflection=reflection_usage([r.details for r in reports]),
+    )
+
+
+def reflection_usage(details: Sequence[Mapping[str, Any]]) -> ReflectionUsage:
+    totals: dict[str, Any] = {"requests": 0, "prompt_tokens": 0, "completion_tokens": 0}
+    totals |= {"images": 0, "seconds": 0.0, "fallbacks": 0}
+    rejected: Counter[str] = Counter()
+    failed: Counter[str] = Counter()
+    for detail in details:
+        llm = detail.get("llm") or {}
+        for name in totals:
+            totals[name] += llm.get(name, 0)
+        rejected.update(llm.get("rejected") or {})
+        failed.update(llm.get("failed") or {})
+    return ReflectionUsage(
+        cycles=len(details),
+        rejected=dict(rejected),
+        failed=dict(failed),
+        **{**totals, "seconds": round(totals["seconds"], 3)},
     )

@@ -17,6 +17,7 @@ class Case:
     success: bool
     fail_tag: str | None = None
     text: str = ""
+    keyframes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -28,6 +29,7 @@ class Draft:
     expect: str | None
     trigger_conditions: str = ""
     evidence: str = ""
+    source: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,7 +47,48 @@ class Brief:
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 
+class DraftFailed(Exception):
+    """The drafter could not give a usable answer for this cluster; try it again next cycle."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass(slots=True)
+class Usage:
+    """What a drafter spent in one cycle (zero for drafters without a model)."""
+
+    requests: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    images: int = 0
+    seconds: float = 0.0
+    rejected: dict[str, int] = field(default_factory=dict)
+    failed: dict[str, int] = field(default_factory=dict)
+    fallbacks: int = 0
+
+    def reject(self, reason: str) -> None:
+        self.rejected[reason] = self.rejected.get(reason, 0) + 1
+
+    def fail(self, reason: str) -> None:
+        self.failed[reason] = self.failed.get(reason, 0) + 1
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "requests": self.requests,
+            "prompt_tokens": self.prompt_tokens,
+            "completion_tokens": self.completion_tokens,
+            "images": self.images,
+            "seconds": round(self.seconds, 3),
+            "rejected": dict(self.rejected),
+            "failed": dict(self.failed),
+            "fallbacks": self.fallbacks,
+        }
+
+
 class Drafter(Protocol):
     name: str
+    usage: Usage
 
     def draft(self, brief: Brief) -> list[Draft]: ...

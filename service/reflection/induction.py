@@ -21,7 +21,7 @@ from physmem_client.predicates import Matcher, compile_predicate
 from scipy.special import betainc
 
 from service.loop.rules import fingerprint, statement_key
-from service.reflection.base import Brief, Case, Draft
+from service.reflection.base import Brief, Case, Draft, Usage
 
 MAX_VALUES = 12
 PAIR_POOL = 10
@@ -156,6 +156,7 @@ class InductionDrafter:
     name = "induction"
 
     def __init__(self) -> None:
+        self.usage = Usage()
         self._scores: dict[tuple[int, str, str], _Candidate] = {}
         self._populations: dict[tuple[int, str], tuple[Sequence[Case], list[Case]]] = {}
 

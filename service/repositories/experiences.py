@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 from sqlalchemy import case, delete, func, or_, select, update
@@ -94,6 +94,13 @@ class ExperienceRepository:
             .order_by(Experience.id.desc())
             .limit(limit)
         ).all()[::-1]
+
+    def store_embeddings(self, vectors: Mapping[int, bytes]) -> None:
+        """Keep state vectors computed by a cycle, so no experience is embedded twice."""
+        self.session.execute(
+            update(Experience).execution_options(synchronize_session=False),
+            [{"id": eid, "embedding": raw} for eid, raw in vectors.items()],
+        )
 
     def fold(self, space_id: int, rule_id: str, ids: Collection[int]) -> int:
         folded = 0

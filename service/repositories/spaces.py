@@ -67,16 +67,24 @@ class SpaceRepository:
         return int(number or 0)
 
     def mark_consolidated(
-        self, space_id: int, episode: int, surprises_seen: int, through: int, at: datetime
+        self,
+        space_id: int,
+        episode: int,
+        surprises_seen: int,
+        through: int,
+        at: datetime,
+        keep_pending: bool = False,
     ) -> None:
-        # Surprises recorded while the cycle ran stay pending for the next one.
+        """Surprises recorded while the cycle ran stay pending for the next one; with
+        ``keep_pending`` (a cluster is to be tried again) at least one stays pending."""
         left = Space.pending_surprises - surprises_seen
+        floor = 1 if keep_pending else 0
         self.session.execute(
             update(Space)
             .where(Space.id == space_id)
             .values(
                 last_consolidated_episode=episode,
-                pending_surprises=case((left < 0, 0), else_=left),
+                pending_surprises=case((left < floor, floor), else_=left),
                 consolidated_through=case(
                     (Space.consolidated_through > through, Space.consolidated_through),
                     else_=through,

@@ -54,14 +54,14 @@ def _check_bounded(value: object, depth: int, budget: list[int]) -> None:
             _check_bounded(item, depth + 1, budget)
 
 
-def _bounded(value: dict[str, Any]) -> dict[str, Any]:
+def bounded(value: dict[str, Any]) -> dict[str, Any]:
     _check_bounded(value, 1, [MAX_STATE_KEYS])
     return value
 
 
 BoundedJSON = Annotated[
     dict[str, Any],
-    AfterValidator(_bounded),
+    AfterValidator(bounded),
     Field(
         description=f"A JSON object of at most {MAX_STATE_KEYS} keys and items in all, "
         f"{MAX_STATE_DEPTH} levels deep, strings up to {MAX_STRING} characters"

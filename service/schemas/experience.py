@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal, Self
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    model_validator,
+)
 
-from service.schemas.common import BoundedJSON, Strict
+from service.schemas.common import BoundedJSON, Strict, bounded
 
 
 def _label(value: object) -> object:
@@ -44,6 +52,39 @@ class Outcome(BaseModel):
     error_code: int | None = Field(default=None, ge=-(2**31), lt=2**31)
 
 
+MAX_KEYFRAMES = 8
+# Base64 of the largest image the service accepts is bounded by the body limit as well.
+MAX_KEYFRAME_BASE64 = 4 * 1024 * 1024
+
+
+class Keyframe(Strict):
+    """One image of the step: inline (base64, stored by the service) or a URI it keeps."""
+
+    role: str = Field(default="frame", min_length=1, max_length=50, examples=["before"])
+    data: str | None = Field(default=None, max_length=MAX_KEYFRAME_BASE64, description="base64")
+    media_type: Literal["image/png", "image/jpeg", "image/webp"] | None = None
+    uri: str | None = Field(default=None, max_length=2000, pattern=r"^(https?|file|s3|gs)://\S+$")
+
+    @model_validator(mode="after")
+    def _one_source(self) -> Self:
+        if (self.data is None) == (self.uri is None):
+            raise ValueError("a keyframe has either 'data' (base64) or 'uri', not both or none")
+        return self
+
+
+class Observation(BaseModel):
+    """What the robot saw: ``keyframes`` plus any other bounded JSON fields."""
+
+    model_config = ConfigDict(extra="allow")
+
+    keyframes: list[Keyframe] = Field(default_factory=list, max_length=MAX_KEYFRAMES)
+
+    @model_validator(mode="after")
+    def _bounded_rest(self) -> Self:
+        bounded(dict(self.model_extra or {}))
+        return self
+
+
 class ExperienceCreate(Strict):
     client_id: ClientId | None = Field(
         default=None, description="Makes the write idempotent within the space"
@@ -54,7 +95,7 @@ class ExperienceCreate(Strict):
     outcome: Outcome
     context: BoundedJSON = Field(default_factory=dict)
     symbolic_state: BoundedJSON = Field(default_factory=dict)
-    observation: BoundedJSON = Field(default_factory=dict)
+    observation: Observation = Field(default_factory=Observation)
     applied_principles: RuleIds = Field(default_factory=list)
     applied_hypotheses: RuleIds = Field(default_factory=list)
 

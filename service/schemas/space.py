@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Literal
+from typing import Literal, Self
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, HttpUrl, model_validator
 
 from service.schemas.common import SpaceName, Strict
 
@@ -15,6 +15,34 @@ class TaskCard(Strict):
     description: str = Field(default="", max_length=4000)
     actions: list[str] = Field(default_factory=list, max_length=100)
     key_properties: list[str] = Field(default_factory=list, max_length=200)
+
+
+class OpenAIReflection(Strict):
+    """An OpenAI-compatible chat-completions endpoint for the ``openai`` drafter.
+
+    The key is never stored: ``api_key_env`` names an environment variable of the service
+    that holds it (unset for local servers that need none).
+    """
+
+    base_url: HttpUrl = Field(description="Ends before /chat/completions, e.g. http://host/v1")
+    model: str = Field(min_length=1, max_length=200)
+    api_key_env: str | None = Field(
+        default=None, pattern=r"^[A-Za-z_][A-Za-z0-9_]{0,127}$", description="Env var with key"
+    )
+    timeout_seconds: float = Field(default=60.0, gt=0, le=600)
+    max_retries: int = Field(default=2, ge=0, le=10)
+    backoff_seconds: float = Field(default=0.5, ge=0, le=60)
+    max_concurrency: int = Field(default=2, ge=1, le=64)
+    max_tokens: int = Field(default=1200, ge=64, le=32_000)
+    temperature: float = Field(default=0.0, ge=0, le=2)
+    json_mode: bool = Field(default=True, description="Send response_format json_object")
+    vision: bool = Field(default=False, description="Attach keyframes as image parts")
+    max_images_per_cycle: int = Field(default=8, ge=0, le=64)
+    samples_per_cluster: int = Field(default=4, ge=3, le=5)
+    max_clusters_per_cycle: int = Field(default=8, ge=1, le=100)
+    fallback: Literal["induction", "none"] = Field(
+        default="induction", description="What drafts when the endpoint cannot be reached"
+    )
 
 
 class SpaceConfig(Strict):
@@ -49,6 +77,13 @@ class SpaceConfig(Strict):
     episodic: bool = True
     reflection: Literal["induction", "openai"] = "induction"
     embedder: Literal["hashing", "minilm"] = "hashing"
+    openai: OpenAIReflection | None = None
+
+    @model_validator(mode="after")
+    def _backend_configured(self) -> Self:
+        if self.reflection == "openai" and self.openai is None:
+            raise ValueError("reflection 'openai' needs an 'openai' block (base_url, model)")
+        return self
 
 
 class SpaceConfigPatch(Strict):
@@ -83,6 +118,7 @@ class SpaceConfigPatch(Strict):
     episodic: bool | None = None
     reflection: Literal["induction", "openai"] | None = None
     embedder: Literal["hashing", "minilm"] | None = None
+    openai: OpenAIReflection | None = None
 
 
 class SpaceCreate(Strict):

@@ -24,6 +24,21 @@ class EpisodeResonance(BaseModel):
     mean_rho: float | None
 
 
+class ReflectionUsage(BaseModel):
+    """What the reflection model spent over the cycles listed in ``reports`` (each report's
+    ``details.llm`` has the figures of its own cycle)."""
+
+    cycles: int
+    requests: int
+    prompt_tokens: int
+    completion_tokens: int
+    images: int
+    seconds: float
+    rejected: dict[str, int]
+    failed: dict[str, int]
+    fallbacks: int
+
+
 class StatsRead(BaseModel):
     space: str
     episodes_ended: int
@@ -31,3 +46,4 @@ class StatsRead(BaseModel):
     tiers: TierCounts
     resonance: list[EpisodeResonance]
     reports: list[ConsolidationReportRead]
+    reflection: ReflectionUsage

@@ -15,6 +15,7 @@ from service.app import create_app
 from service.settings import Settings
 from tests.conftest import ADMIN, Api, experience
 from tests.e2e.server import Server
+from tests.images import keyframe_name, png_base64
 
 ROOT = Path(__file__).resolve().parents[2]
 ALL = {"robot", "planner", "operator", "admin"}
@@ -38,6 +39,7 @@ MATRIX: dict[str, tuple[Any, set[str]]] = {
     "deleteSpace": (None, {"admin"}),
     "recordExperiences": (experience(), {"robot", "operator", "admin"}),
     "listExperiences": (None, {"planner", "operator", "admin"}),
+    "getKeyframe": (None, {"planner", "operator", "admin"}),
     "endEpisode": ({"success": True}, {"robot", "operator", "admin"}),
     "getContext": (None, ALL),
     "consolidateSpace": (None, {"operator", "admin"}),
@@ -90,7 +92,12 @@ def _fresh(api: Api) -> dict[str, str]:
         "/v1/spaces/lab/principles", json={**RULE, "statement": f"p{n}", "actions": [f"drop{n}"]}
     )
     spare = api.post("/v1/keys", json={"role": "robot", "spaces": ["lab"]}).json()["id"]
+    framed = experience(
+        1000 + n, observation={"keyframes": [{"role": "before", "data": png_base64(n)}]}
+    )
+    assert api.post("/v1/spaces/lab/experiences", json=framed).status_code == 201
     return {
+        "name": keyframe_name(png_base64(n)),
         "space": "lab",
         "rule_id": "",
         "key_id": spare,

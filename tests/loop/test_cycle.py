@@ -9,7 +9,7 @@ from service.loop.attribution import Record
 from service.loop.cycle import CycleSettings, Held, Stored, draft, judge
 from service.loop.rules import RuleView, matcher_for
 from service.loop.verification import Verdict
-from service.reflection.base import Brief, Case, Draft
+from service.reflection.base import Brief, Case, Draft, DraftFailed
 from service.reflection.induction import InductionDrafter
 
 BLOCKED = {"key": "blocked", "op": "eq", "value": True}
@@ -100,7 +100,7 @@ def _draft(settings: CycleSettings, fresh_after: int) -> tuple[int, int, list[Dr
         calls.append(brief)
         return InductionDrafter().draft(brief)
 
-    return draft(
+    made = draft(
         _experiences(),
         fresh_after,
         lambda cases: embed_states([c.state for c in cases]),
@@ -111,6 +111,29 @@ def _draft(settings: CycleSettings, fresh_after: int) -> tuple[int, int, list[Dr
         settings,
         set(),
     )
+    return made.clusters, made.used, made.drafts
+
+
+def test_a_failed_cluster_keeps_its_news_for_the_next_cycle() -> None:
+    def refuse(brief: Brief) -> list[Draft]:
+        raise DraftFailed("not_json")
+
+    made = draft(
+        _experiences(),
+        8,
+        lambda cases: embed_states([c.state for c in cases]),
+        refuse,
+        {},
+        [],
+        frozenset(),
+        CycleSettings(),
+        set(),
+    )
+    assert made.used == 1
+    assert made.drafts == []
+    assert made.failures == ["not_json"]
+    # Surprises 11 and 12 are the cluster's news; the next cycle must still see them.
+    assert made.retry_after == 10
 
 
 def test_only_clusters_with_new_surprises_are_drafted() -> None:

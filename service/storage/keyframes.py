@@ -1,0 +1,112 @@
+"""Keyframe images, kept out of the database under the data folder.
+
+An inline keyframe is decoded and checked (type, size, pixel count, a full decode) before
+anything is stored; a bad one is a 422 and leaves no trace. Files are named by their SHA-256,
+written to a temporary name, synced and renamed, so a reader never sees half a file and the
+same image sent twice is stored once. A keyframe given by URI is kept as a reference only.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import hashlib
+import io
+import os
+import re
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from PIL import Image
+
+from service.errors import Invalid
+
+MEDIA_TYPES = {"PNG": "image/png", "JPEG": "image/jpeg", "WEBP": "image/webp"}
+EXTENSIONS = {"image/png": "png", "image/jpeg": "jpg", "image/webp": "webp"}
+_REF = re.compile(r"^(?P<space>[0-9]+)/(?P<name>[0-9a-f]{64}\.(?:png|jpg|webp))$")
+
+
+@dataclass(frozen=True, slots=True)
+class Checked:
+    """A decoded, verified inline keyframe, not yet stored."""
+
+    role: str
+    media_type: str
+    data: bytes
+    width: int
+    height: int
+
+    @property
+    def sha256(self) -> str:
+        return hashlib.sha256(self.data).hexdigest()
+
+
+@dataclass(frozen=True, slots=True)
+class KeyframeStore:
+    root: Path
+    max_bytes: int = 512 * 1024
+    max_pixels: int = 4096 * 4096
+
+    def check(self, frame: Mapping[str, Any], where: str) -> Checked:
+        """Decode and verify one inline keyframe, or raise a 422 saying what is wrong."""
+        try:
+            data = base64.b64decode(str(frame["data"]), validate=True)
+        except (binascii.Error, ValueError) as error:
+            raise Invalid(f"{where}.data: not valid base64") from error
+        if len(data) > self.max_bytes:
+            raise Invalid(f"{where}.data: {len(data)} bytes; a keyframe may have {self.max_bytes}")
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", Image.DecompressionBombWarning)
+                with Image.open(io.BytesIO(data)) as probe:
+                    kind, (width, height) = probe.format, probe.size
+                    if width * height > self.max_pixels:
+                        raise Invalid(f"{where}.data: {width}x{height} pixels is too many")
+                    probe.verify()
+                with Image.open(io.BytesIO(data)) as image:
+                    image.load()  # verify() does not decode the pixels; this does
+        except Invalid:
+            raise
+        except Exception as error:  # Pillow raises many kinds for a broken file
+            raise Invalid(
+                f"{where}.data: not a decodable image ({type(error).__name__})"
+            ) from error
+        media_type = MEDIA_TYPES.get(kind or "")
+        if media_type is None:
+            raise Invalid(f"{where}.data: {kind} images are not accepted; use PNG, JPEG or WebP")
+        declared = frame.get("media_type")
+        if declared is not None and declared != media_type:
+            raise Invalid(f"{where}.media_type: says {declared} but the data is {media_type}")
+        return Checked(str(frame.get("role", "frame")), media_type, data, width, height)
+
+    def save(self, space_id: int, checked: Checked) -> str:
+        """Store the image once and give its reference (``<space id>/<sha256>.<ext>``)."""
+        ref = f"{space_id}/{checked.sha256}.{EXTENSIONS[checked.media_type]}"
+        path = self.root / ref
+        if not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+            with open(temporary, "wb") as handle:
+                handle.write(checked.data)
+                handle.flush()
+                os.fsync(handle.fileno())
+            os.replace(temporary, path)
+        return ref
+
+    def path(self, ref: str) -> Path | None:
+        """The file of a reference, or None for anything that is not one of ours."""
+        if _REF.match(ref) is None:
+            return None
+        path = self.root / ref
+        return path if path.is_file() else None
+
+    def load(self, ref: str) -> tuple[str, bytes] | None:
+        path = self.path(ref)
+        if path is None:
+            return None
+        extension = path.suffix.lstrip(".")
+        media_type = next(m for m, e in EXTENSIONS.items() if e == extension)
+        return media_type, path.read_bytes()

@@ -1,0 +1,125 @@
+"""Keyframe images: inline ones are checked, stored once under the data folder and served back;
+bad ones are a 422 and leave nothing behind."""
+
+from __future__ import annotations
+
+import base64
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from service.settings import Settings
+from tests.conftest import Api, experience
+from tests.images import keyframe_name, noise_base64, png_base64, png_bytes
+
+
+def _post(api: Api, *frames: dict[str, Any], n: int = 0) -> Any:
+    body = experience(n, observation={"keyframes": list(frames), "camera": "wrist"})
+    return api.post("/v1/spaces/lab/experiences", json=body)
+
+
+def _stored_files(settings: Settings) -> list[Path]:
+    root = settings.keyframe_dir
+    return [p for p in root.rglob("*") if p.is_file()] if root.exists() else []
+
+
+def test_an_inline_keyframe_is_stored_out_of_the_row_and_served_back(
+    api: Api, app_settings: Settings
+) -> None:
+    api.space()
+    data = png_base64(3, size=(32, 24))
+    assert (
+        _post(api, {"role": "before", "data": data, "media_type": "image/png"}).status_code == 201
+    )
+    [row] = api.get("/v1/spaces/lab/experiences").json()["items"]
+    [frame] = row["observation"]["keyframes"]
+    assert row["observation"]["camera"] == "wrist"
+    assert "data" not in frame
+    assert frame["role"] == "before"
+    assert (frame["media_type"], frame["width"], frame["height"]) == ("image/png", 32, 24)
+    assert frame["uri"] == f"/v1/spaces/lab/keyframes/{keyframe_name(data)}"
+    served = api.get(frame["uri"])
+    assert served.status_code == 200
+    assert served.headers["content-type"] == "image/png"
+    assert served.content == base64.b64decode(data)
+    assert len(_stored_files(app_settings)) == 1
+
+
+def test_the_same_image_twice_is_stored_once(api: Api, app_settings: Settings) -> None:
+    api.space()
+    data = png_base64(5)
+    assert _post(api, {"data": data}, n=1).status_code == 201
+    assert _post(api, {"data": data}, n=2).status_code == 201
+    assert len(_stored_files(app_settings)) == 1
+
+
+def test_jpeg_and_uri_keyframes(api: Api) -> None:
+    api.space()
+    jpeg = base64.b64encode(png_bytes(1, kind="JPEG")).decode()
+    uri = "https://cameras.example/lab/42.png"
+    assert _post(api, {"role": "after", "data": jpeg}, {"uri": uri}).status_code == 201
+    frames = api.get("/v1/spaces/lab/experiences").json()["items"][0]["observation"]["keyframes"]
+    assert frames[0]["media_type"] == "image/jpeg"
+    assert frames[0]["uri"].endswith(".jpg")
+    assert frames[1] == {"role": "frame", "uri": uri, "media_type": None}
+
+
+@pytest.mark.parametrize(
+    ("frame", "needle"),
+    [
+        ({"data": "not base64!!"}, "base64"),
+        ({"data": base64.b64encode(b"plain text, not an image").decode()}, "decodable"),
+        ({"data": base64.b64encode(png_bytes(1)[:40]).decode()}, "decodable"),
+        ({"data": base64.b64encode(png_bytes(1, kind="GIF")).decode()}, "GIF"),
+        ({"data": png_base64(1), "media_type": "image/jpeg"}, "media_type"),
+        ({"data": png_base64(1), "uri": "https://x.example/a.png"}, "either"),
+        ({"role": "before"}, "either"),
+        ({"uri": "javascript:alert(1)"}, "uri"),
+    ],
+)
+def test_a_bad_image_is_a_422_and_nothing_is_stored(
+    api: Api, app_settings: Settings, frame: dict[str, Any], needle: str
+) -> None:
+    api.space()
+    response = _post(api, frame)
+    assert response.status_code == 422, response.text
+    assert needle in response.text
+    assert api.get("/v1/spaces/lab/experiences").json()["items"] == []
+    assert _stored_files(app_settings) == []
+
+
+def test_one_bad_image_in_a_batch_stores_nothing(api: Api, app_settings: Settings) -> None:
+    api.space()
+    good = experience(1, observation={"keyframes": [{"data": png_base64(1)}]})
+    bad = experience(2, observation={"keyframes": [{"data": "@@@"}]})
+    response = api.post("/v1/spaces/lab/experiences", json={"experiences": [good, bad]})
+    assert response.status_code == 422
+    assert "experiences[1].observation.keyframes[0]" in response.text
+    assert api.get("/v1/spaces/lab/experiences").json()["items"] == []
+    assert _stored_files(app_settings) == []
+
+
+@pytest.fixture
+def app_settings(migrated: Settings) -> Settings:
+    return migrated.model_copy(update={"keyframe_max_bytes": 4096})
+
+
+def test_an_image_over_the_size_cap_is_a_422(api: Api) -> None:
+    api.space()
+    noisy = noise_base64((64, 64))
+    response = _post(api, {"data": noisy})
+    assert response.status_code == 422
+    assert "a keyframe may have 4096" in response.text
+
+
+def test_keyframes_stay_in_their_space(api: Api) -> None:
+    api.space()
+    api.space("other")
+    data = png_base64(9)
+    assert _post(api, {"data": data}).status_code == 201
+    name = keyframe_name(data)
+    assert api.get(f"/v1/spaces/lab/keyframes/{name}").status_code == 200
+    assert api.get(f"/v1/spaces/other/keyframes/{name}").status_code == 404
+    assert api.get(f"/v1/spaces/lab/keyframes/{'0' * 64}.png").status_code == 404
+    assert api.get("/v1/spaces/lab/keyframes/..%2F..%2Fphysmem.db").status_code in {404, 422}
