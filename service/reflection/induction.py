@@ -27,6 +27,9 @@ MAX_VALUES = 12
 PAIR_POOL = 10
 # The attempts a condition leaves out must differ from those it matches by this much.
 SEPARATION = 0.25
+# Only the unusual outcome of an action is news: a PREFER speaks of an action that fails at
+# least this often (an action that usually works succeeding tells nothing new).
+NEWS = 0.5
 # A condition that says "something must happen first" makes a failure rule a SEQUENCE.
 _PENDING = ("pending", "remaining", "prereq", "predecessor", "missing")
 _SATISFIED = ("satisf", "ready", "depend")
@@ -290,6 +293,8 @@ class InductionDrafter:
         if rest == 0:
             return False  # the condition always holds here: say it without one
         failing = candidate.failed * 2 > n
+        if not failing and total_failed < NEWS * len(outcome):
+            return False  # success is no news for an action that usually works
         rest_failed = total_failed - candidate.failed
         rest_rate = rest_failed / rest if failing else (rest - rest_failed) / rest
         if rest_rate > purity - SEPARATION:

@@ -1,0 +1,1 @@
+"""Planners: the oracle, the frozen `prior` policy, and an OpenAI-compatible model."""

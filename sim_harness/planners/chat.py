@@ -1,0 +1,112 @@
+"""`openai`: a language or vision-language model behind a chat-completions API as the planner.
+
+It gets the clients' eight-section prompt: the task, the actions, the scene in words, the
+repeated-action warning and memory (PhysMem's principles and hypotheses in their sections; any
+other memory as guidance lines). The reply must name one of the candidate actions, bare, in
+quotes or as {"action": "..."}; anything else gets one correction and is then sent as it is,
+which the environment answers as an invalid action.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Sequence
+from typing import Any
+
+from physmem_client.prompt import compose
+
+from service.reflection.chat_client import Endpoint, complete
+from sim_harness.memory import Memory
+
+ACTIONS = {
+    "pick up <color>": "grasp a brick from the table or the board",
+    "put down <color>": "put the held brick on the table",
+    "reorient <color>": "turn the held brick the way its slot takes it",
+    "insert <color>": "insert the held brick into its slot",
+    "done": "declare the board finished",
+}
+
+
+def _normal(text: str) -> str:
+    return re.sub(r"\s+", " ", text.strip().strip("\"'`.").lower())
+
+
+def read_action(reply: str, allowed: Sequence[str]) -> str | None:
+    """The candidate the reply names, or None."""
+    text = reply.strip()
+    try:
+        parsed = json.loads(text)
+        if isinstance(parsed, dict) and isinstance(parsed.get("action"), str):
+            text = parsed["action"]
+    except ValueError:
+        pass
+    wanted = _normal(text)
+    for action in allowed:
+        if _normal(action) == wanted:
+            return action
+    return None
+
+
+class ChatPlanner:
+    name = "openai"
+
+    def __init__(
+        self,
+        base_url: str,
+        model: str,
+        api_key: str | None = None,
+        timeout_seconds: float = 60.0,
+        max_tokens: int = 32,
+    ) -> None:
+        self.endpoint = Endpoint(base_url, model, api_key, timeout_seconds, max_retries=2)
+        self.max_tokens = max_tokens
+        self.prompt_tokens = 0
+        self.completion_tokens = 0
+        self.invalid = 0
+
+    def prompt(self, observation: str, memory: Memory, history: Sequence[tuple[str, bool]]) -> str:
+        context = getattr(memory, "context", None)
+        guidance = [] if context is not None else memory.prompt_text().splitlines()
+        return compose(
+            task="Insert every brick into its slot in the board.",
+            actions=ACTIONS,
+            state=observation,
+            context=context,
+            guidance=[g for g in guidance if g.strip()],
+            last_actions=[a for a, _ in history],
+            last_outcomes=[ok for _, ok in history],
+        ).text
+
+    def choose(
+        self,
+        observation: str,
+        candidates: Sequence[tuple[str, Any, Any]],
+        memory: Memory,
+        history: Sequence[tuple[str, bool]],
+    ) -> str:
+        allowed = [text for text, _, _ in candidates]
+        messages: list[dict[str, Any]] = [
+            {"role": "user", "content": self.prompt(observation, memory, history)}
+        ]
+        reply = ""
+        for _ in range(2):
+            answer = complete(
+                self.endpoint,
+                messages,
+                max_tokens=self.max_tokens,
+                temperature=0.0,
+                json_mode=False,
+            )
+            self.prompt_tokens += answer.prompt_tokens
+            self.completion_tokens += answer.completion_tokens
+            reply = answer.text
+            chosen = read_action(reply, allowed)
+            if chosen is not None:
+                return chosen
+            messages += [
+                {"role": "assistant", "content": reply},
+                {"role": "user", "content": "Answer with exactly one of: " + "; ".join(allowed)},
+            ]
+        self.invalid += 1
+        return reply.strip()[:64] or "done"

@@ -1,0 +1,152 @@
+"""`prior`: a frozen stochastic policy standing in for a vision-language planner.
+
+Its base behaviour is what such a planner does on this task without memory: it picks bricks in
+no particular order, sometimes forgets that a brick lies on its side, retries an insert that
+just failed, rarely thinks of taking a brick back out, and now and then declares itself done
+too early. It knows nothing of the dependency graph.
+
+It reads memory the way a planner reads a prompt: every candidate action gets the votes of
+memory on the state that action would act in (a pick also hears what memory says of inserting
+that brick next, at half weight). A vote that expects failure lowers the candidate, one that
+expects success raises it, by the vote's weight; a hypothesis under test counts half. Two
+imperfections are parameters: each feature of a state is misread with ``grounding_noise``, and
+a decision follows memory only with probability ``compliance``.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields
+from typing import Any
+
+from sim_harness.bricks.board import COLORS
+from sim_harness.memory import Memory, Vote
+
+
+@dataclass(frozen=True)
+class PriorParams:
+    """The documented calibration (sim_harness/README.md): with no memory it lands near the
+    paper's no-memory rates (easy 83%, medium 53%, hard 28%)."""
+
+    notice_lying: float = 0.45  # reorients a lying brick in hand before inserting it
+    retry_failed: float = 0.55  # tries again an insert that has just failed
+    remove_when_stuck: float = 0.6  # weight of taking a brick out after a failure
+    remove_otherwise: float = 0.02
+    revisit: float = 0.35  # weight of picking the brick it has just put down
+    done_early: float = 0.012  # weight of declaring done before the end
+    grounding_noise: float = 0.05
+    compliance: float = 0.9
+    strength: float = 2.5  # how far one full-weight vote moves a candidate (log odds)
+    prefer_weight: float = 0.3  # a vote for success counts this much of a warning
+    testing_weight: float = 0.5
+    lookahead: float = 0.5
+
+    def as_dict(self) -> dict[str, float]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class Choice:
+    text: str
+    applied: tuple[tuple[str, str], ...]
+
+
+def _misread(state: Mapping[str, Any], noise: float, rng: random.Random) -> dict[str, Any]:
+    if noise <= 0:
+        return dict(state)
+    seen: dict[str, Any] = {}
+    for key, value in state.items():
+        if key == "action_type" or rng.random() >= noise:
+            seen[key] = value
+        elif isinstance(value, bool):
+            seen[key] = not value
+        elif isinstance(value, list):
+            seen[key] = [] if value else [rng.choice(COLORS)]
+        elif value in ("lying", "upright"):
+            seen[key] = "upright" if value == "lying" else "lying"
+        else:
+            seen[key] = value
+    return seen
+
+
+def _factor(votes: Sequence[Vote], params: PriorParams, scale: float = 1.0) -> float:
+    total = 0.0
+    for vote in votes:
+        sign = params.prefer_weight if vote.expect == "success" else -1.0
+        weight = vote.weight * (params.testing_weight if vote.testing else 1.0)
+        total += sign * weight
+    return math.exp(params.strength * scale * max(-3.0, min(3.0, total)))
+
+
+class PriorPlanner:
+    name = "prior"
+
+    def __init__(self, params: PriorParams | None = None) -> None:
+        self.params = params or PriorParams()
+
+    def _base(
+        self,
+        text: str,
+        state: Mapping[str, Any],
+        history: Sequence[tuple[str, bool]],
+        lying_in_hand: bool,
+        notices: bool,
+    ) -> float:
+        p = self.params
+        kind = str(state["action_type"])
+        last_text, last_ok = history[-1] if history else ("", True)
+        failed_recently = any(not ok for _, ok in history[-3:])
+        if kind == "insert":
+            if lying_in_hand and notices:
+                return 0.1
+            return p.retry_failed if (last_text == text and not last_ok) else 1.0
+        if kind == "reorient":
+            return 3.0 if lying_in_hand and notices else 0.03
+        if kind == "putdown":
+            return (
+                (1 - p.retry_failed) if (last_text.startswith("insert") and not last_ok) else 0.08
+            )
+        if kind == "pick":
+            if state.get("target_location") == "board":
+                return p.remove_when_stuck if failed_recently else p.remove_otherwise
+            color = text.split()[-1]
+            return p.revisit if last_text == f"put down {color}" else 1.0
+        if kind == "done":
+            return p.done_early
+        return 0.01
+
+    def choose(
+        self,
+        candidates: Sequence[tuple[str, dict[str, Any], dict[str, Any] | None]],
+        history: Sequence[tuple[str, bool]],
+        memory: Memory,
+        rng: random.Random,
+    ) -> Choice:
+        """One action from ``candidates`` (text, state it acts in, state of the insert a pick
+        would lead to); ``history`` is this episode's (action, worked) so far."""
+        p = self.params
+        lying_in_hand = any(
+            s["action_type"] == "reorient" and s.get("target_orientation") == "lying"
+            for _, s, _ in candidates
+        )
+        notices = rng.random() < p.notice_lying
+        listens = rng.random() < p.compliance
+        weights: list[float] = []
+        applied: list[list[tuple[str, str]]] = []
+        for text, state, then in candidates:
+            weight = self._base(text, state, history, lying_in_hand, notices)
+            used: list[tuple[str, str]] = []
+            if listens:
+                seen = _misread(state, p.grounding_noise, rng)
+                votes = memory.votes(str(state["action_type"]), text, seen)
+                weight *= _factor(votes, p)
+                used = [(v.tier, v.rule_id) for v in votes if v.rule_id and v.tier]
+                if then is not None:
+                    ahead = _misread(then, p.grounding_noise, rng)
+                    weight *= _factor(memory.votes("insert", "", ahead), p, p.lookahead)
+            weights.append(weight)
+            applied.append(used)
+        index = rng.choices(range(len(candidates)), weights=weights, k=1)[0]
+        return Choice(candidates[index][0], tuple(dict.fromkeys(applied[index])))

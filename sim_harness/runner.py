@@ -1,0 +1,226 @@
+"""Runs a benchmark cell (one difficulty x one memory condition) episode by episode.
+
+Cells are independent: each has its own space on the service, its own seeded planner, and
+the same boards as every other cell of its difficulty (episode i of seed s is the same board
+and start everywhere), so conditions differ only in their memory.
+"""
+
+from __future__ import annotations
+
+import random
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from physmem_client.prompt import compose
+
+from sim_harness.bricks.env import BrickInsertionEnv
+from sim_harness.bricks.generator import generate
+from sim_harness.memory import Factory, Memory, Step, tokens
+from sim_harness.planners.prior import PriorParams, PriorPlanner
+
+ACTIONS = {
+    "pick up <color>": "grasp a brick from the table or the board",
+    "put down <color>": "put the held brick on the table",
+    "reorient <color>": "turn the held brick upright",
+    "insert <color>": "insert the held brick into its slot",
+    "done": "declare the board finished",
+}
+
+
+@dataclass(frozen=True)
+class Cell:
+    difficulty: str
+    condition: str
+    episodes: int
+    seed: int
+    server: str
+    key: str
+    planner: str = "prior"
+    executor: str = "symbolic"
+    drift_at: int | None = None
+    params: dict[str, float] = field(default_factory=dict)
+    openai: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def space(self) -> str:
+        return f"sim-{self.seed}-{self.difficulty}-{self.planner}-{self.executor}"
+
+
+@dataclass
+class EpisodeResult:
+    index: int
+    success: bool
+    steps: int
+    rho: float | None
+    principles: int
+    hypotheses: int
+    prompt_tokens: float  # mean per decision, the whole planner prompt
+    memory_tokens: float  # mean per decision, the memory part of it
+    drifted: bool
+    stale_served: int
+
+
+def episode_seed(seed: int, index: int) -> int:
+    return seed * 1_000_003 + index
+
+
+def _planner(cell: Cell) -> Any:
+    if cell.planner == "prior":
+        return PriorPlanner(PriorParams(**cell.params))
+    if cell.planner == "oracle":
+        from sim_harness.planners.oracle import Oracle
+
+        return Oracle()
+    if cell.planner == "openai":
+        from sim_harness.planners.chat import ChatPlanner
+
+        return ChatPlanner(**cell.openai)
+    raise ValueError(f"unknown planner {cell.planner!r}")
+
+
+def _stale(served: list[tuple[str, str, dict[str, Any]]], snapshot: set[str]) -> int:
+    """Principles from before the drift that speak of how a brick is turned."""
+    return sum(
+        1 for tier, rid, when in served if rid in snapshot and "target_orientation" in str(when)
+    )
+
+
+def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> dict[str, Any]:
+    memory: Memory = Factory(cell.server, cell.key, cell.space).make(cell.condition)
+    planner = _planner(cell)
+    env = BrickInsertionEnv(cell.difficulty, cell.executor)
+    results: list[EpisodeResult] = []
+    snapshot: set[str] = set()
+    started = time.perf_counter()
+    try:
+        for index in range(cell.episodes):
+            drifted = cell.drift_at is not None and index >= cell.drift_at
+            if cell.drift_at is not None and index == cell.drift_at:
+                snapshot = {rid for tier, rid, _ in memory.served() if tier == "principle"}
+            results.append(_episode(cell, index, env, memory, planner, drifted, snapshot))
+            progress(1)
+    finally:
+        memory.close()
+        env.close()
+    seconds = time.perf_counter() - started
+    return _summary(cell, results, seconds)
+
+
+def _episode(
+    cell: Cell,
+    index: int,
+    env: BrickInsertionEnv,
+    memory: Memory,
+    planner: Any,
+    drifted: bool,
+    snapshot: set[str],
+) -> EpisodeResult:
+    label = f"{cell.condition}-{index}"
+    episode = generate(episode_seed(cell.seed, index), cell.difficulty)
+    observation, info = env.reset(
+        options={"episode": episode, "slots": "lying" if drifted else "upright"}
+    )
+    memory.begin(label)
+    served = memory.served()
+    rng = random.Random(episode_seed(cell.seed, index) * 7 + 1)
+    history: list[tuple[str, bool]] = []
+    prompt_tokens: list[int] = []
+    memory_tokens: list[int] = []
+    number = 0
+    success = False
+    while True:
+        candidates = info["candidates"]
+        applied: tuple[tuple[str, str], ...] = ()
+        if cell.planner == "oracle":
+            text = planner.act(env.world).text
+        elif cell.planner == "openai":
+            text = planner.choose(observation["text"], candidates, memory, history)
+        else:
+            choice = planner.choose(candidates, history, memory, rng)
+            text, applied = choice.text, choice.applied
+        block = memory.prompt_text()
+        base = compose(
+            task="Insert every brick into the board.", actions=ACTIONS, state=observation["text"]
+        )
+        memory_tokens.append(tokens(block))
+        prompt_tokens.append(base.token_estimate + tokens(block))
+        memory.decided()
+        observation, _, terminated, truncated, info = env.step(text)
+        worked = info["error_code"] == 0 and info["progress"]
+        history.append((info["action"], worked))
+        memory.observe(
+            Step(
+                label,
+                number,
+                info["symbolic_state"]["action_type"],
+                info["action"],
+                info["symbolic_state"],
+                worked,
+                info["error_code"],
+                info["fail_tag"],
+                applied,
+            )
+        )
+        number += 1
+        if terminated or truncated:
+            success = bool(info["success"])
+            break
+    memory.end(label, success)
+    return EpisodeResult(
+        index=index,
+        success=success,
+        steps=number,
+        rho=getattr(memory, "last_rho", None),
+        principles=sum(1 for tier, _, _ in served if tier == "principle"),
+        hypotheses=sum(1 for tier, _, _ in served if tier == "hypothesis"),
+        prompt_tokens=statistics.fmean(prompt_tokens),
+        memory_tokens=statistics.fmean(memory_tokens),
+        drifted=drifted,
+        stale_served=_stale(served, snapshot) if drifted else 0,
+    )
+
+
+def _drift_report(results: list[EpisodeResult], drift_at: int) -> dict[str, Any]:
+    before = [r.success for r in results[:drift_at]][-20:]
+    level = statistics.fmean(before) if before else 0.0
+    after = results[drift_at:]
+    stale_gone = next((r.index - drift_at for r in after if r.stale_served == 0), None)
+    window = 10
+    recovered = None
+    for start in range(len(after) - window + 1):
+        if statistics.fmean(r.success for r in after[start : start + window]) >= level - 0.1:
+            recovered = start + window
+            break
+    return {
+        "drift_at": drift_at,
+        "success_before": round(level, 3),
+        "episodes_until_stale_unserved": stale_gone,
+        "episodes_until_recovered": recovered,
+        "stale_principles_at_drift": after[0].stale_served if after else 0,
+    }
+
+
+def _summary(cell: Cell, results: list[EpisodeResult], seconds: float) -> dict[str, Any]:
+    summary: dict[str, Any] = {
+        "task": "brick",
+        "difficulty": cell.difficulty,
+        "condition": cell.condition,
+        "planner": cell.planner,
+        "executor": cell.executor,
+        "episodes": len(results),
+        "seed": cell.seed,
+        "success_rate": round(statistics.fmean(r.success for r in results), 4) if results else 0.0,
+        "mean_steps": round(statistics.fmean(r.steps for r in results), 2) if results else 0.0,
+        "prompt_tokens": round(statistics.fmean(r.prompt_tokens for r in results), 1),
+        "memory_tokens": round(statistics.fmean(r.memory_tokens for r in results), 1),
+        "seconds": round(seconds, 2),
+        "episodes_per_second": round(len(results) / seconds, 2) if seconds else None,
+        "params": PriorParams(**cell.params).as_dict() if cell.planner == "prior" else {},
+        "curve": [asdict(r) for r in results],
+    }
+    if cell.drift_at is not None and cell.drift_at < len(results):
+        summary["drift"] = _drift_report(results, cell.drift_at)
+    return summary
