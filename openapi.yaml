@@ -3624,6 +3624,14 @@ components:
           minimum: 0.0
           title: Promote Accuracy
           default: 0.85
+        draft_accuracy:
+          anyOf:
+          - type: number
+            maximum: 1.0
+            minimum: 0.5
+          - type: 'null'
+          title: Draft Accuracy
+          description: Purity a draft needs; default promote_accuracy
         promote_evidence_z:
           type: number
           maximum: 5.0
@@ -3798,6 +3806,13 @@ components:
             minimum: 0.0
           - type: 'null'
           title: Promote Accuracy
+        draft_accuracy:
+          anyOf:
+          - type: number
+            maximum: 1.0
+            minimum: 0.5
+          - type: 'null'
+          title: Draft Accuracy
         promote_evidence_z:
           anyOf:
           - type: number

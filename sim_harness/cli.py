@@ -24,7 +24,7 @@ from typing import Any
 
 from sim_harness.bricks.generator import DIFFICULTIES
 from sim_harness.memory import CONDITIONS
-from sim_harness.report import table, write_plots
+from sim_harness.report import table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
 
 
@@ -74,6 +74,13 @@ def parser() -> argparse.ArgumentParser:
         default=[],
         metavar="NAME=VALUE",
         help="override a prior-planner parameter, e.g. compliance=0.8",
+    )
+    bench.add_argument(
+        "--config",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a space config value for the PhysMem conditions, e.g. draft_accuracy=0.7",
     )
     bench.add_argument("--openai-base-url", default=os.environ.get("PHYSMEM_SIM_OPENAI_BASE_URL"))
     bench.add_argument("--openai-model", default=os.environ.get("PHYSMEM_SIM_OPENAI_MODEL"))
@@ -135,6 +142,7 @@ def run_bench(args: argparse.Namespace) -> int:
                 args.drift_at,
                 params,
                 openai,
+                space_config=_params(args.config),
             )
             for d in args.difficulty
             for c in args.conditions
@@ -142,6 +150,7 @@ def run_bench(args: argparse.Namespace) -> int:
         results = _run(cells, max(1, args.workers), not args.no_progress)
     order = {(c.difficulty, c.condition): i for i, c in enumerate(cells)}
     results.sort(key=lambda r: order[(r["difficulty"], r["condition"])])
+    token_ratios(results)
     document = {"results": results, "command": " ".join(["physmem-sim", *sys.argv[1:]])}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(document, indent=1))

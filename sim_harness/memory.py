@@ -191,11 +191,19 @@ class PhysMem(_Recorded):
     """The service's memory: the context before each decision, a cycle after each episode."""
 
     def __init__(
-        self, client: MemoryClient, name: str, config: Mapping[str, Any], learn: bool = True
+        self,
+        client: MemoryClient,
+        name: str,
+        config: Mapping[str, Any],
+        learn: bool = True,
+        cycle_every: int = 5,
     ) -> None:
         super().__init__(client, config)
         self.name = name
         self.learn = learn
+        self.cycle_every = cycle_every
+        self._since_cycle = 0
+        self._surprised = False
         self._rules: list[_Rule] = []
         self._served: list[tuple[str, str, dict[str, Any]]] = []
         self._tokens = 0
@@ -227,9 +235,13 @@ class PhysMem(_Recorded):
     def end(self, episode: str, success: bool) -> None:
         results = self.record()
         self.last_rho = self.client.end_episode(episode, success).mean_rho
-        # What the scheduler would do on a surprise, without its debounce: a cycle now.
-        if self.learn and any(r.surprise for r in results):
+        # What the scheduler does, on the episode clock: a cycle once surprises are pending
+        # and ``cycle_every`` episodes have passed since the last (its debounce).
+        self._surprised |= any(r.surprise for r in results)
+        self._since_cycle += 1
+        if self.learn and self._surprised and self._since_cycle >= self.cycle_every:
             self.client.consolidate()
+            self._since_cycle, self._surprised = 0, False
 
 
 class Direct(_Recorded):
@@ -263,7 +275,9 @@ class Direct(_Recorded):
         scored.sort(key=lambda item: -item[0])
         top = scored[: self.k]
         self._lines.update(f"- {t}: {'worked' if ok else 'failed'}" for _, ok, t in top)
-        return [Vote("success" if ok else "failure", similarity) for similarity, ok, _ in top]
+        # k experiences together weigh as much as one rule: their mean outcome, by similarity.
+        share = 1 / max(1, len(top))
+        return [Vote("success" if ok else "failure", sim * share) for sim, ok, _ in top]
 
     def begin(self, episode: str) -> None:
         self._lines = set()
@@ -295,13 +309,10 @@ class TokenMemory(_Recorded):
         self._current = []
 
     def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
-        weight = 0.3
-        return [
-            Vote("success" if ok else "failure", weight)
-            for steps in self.history
-            for text, ok in steps
-            if text == action_text
-        ]
+        outcomes = [ok for steps in self.history for text, ok in steps if text == action_text]
+        # The history together weighs as much as one rule: the mean outcome of these words.
+        share = 1 / max(1, len(outcomes))
+        return [Vote("success" if ok else "failure", share) for ok in outcomes]
 
     def prompt_text(self) -> str:
         episodes = [

@@ -43,6 +43,7 @@ class Cell:
     drift_at: int | None = None
     params: dict[str, float] = field(default_factory=dict)
     openai: dict[str, Any] = field(default_factory=dict)
+    space_config: dict[str, float] = field(default_factory=dict)
 
     @property
     def space(self) -> str:
@@ -61,6 +62,19 @@ class EpisodeResult:
     memory_tokens: float  # mean per decision, the memory part of it
     drifted: bool
     stale_served: int
+    failures: dict[str, int] = field(default_factory=dict)
+
+
+def failure_kind(state: dict[str, Any], fail_tag: str | None) -> str:
+    """Why an action did nothing, in the words of the task (for the failure breakdown)."""
+    kind = str(state.get("action_type"))
+    if kind == "insert" and fail_tag == "no_progress":
+        if state.get("target_blocked_by_colors"):
+            return "insert_blocked"
+        return "insert_unseated" if state.get("target_orientation") != "lying" else "insert_turned"
+    if kind == "insert" and state.get("target_orientation") == "lying":
+        return "insert_turned"
+    return f"{kind}_{fail_tag or 'failed'}"
 
 
 def episode_seed(seed: int, index: int) -> int:
@@ -89,7 +103,8 @@ def _stale(served: list[tuple[str, str, dict[str, Any]]], snapshot: set[str]) ->
 
 
 def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> dict[str, Any]:
-    memory: Memory = Factory(cell.server, cell.key, cell.space).make(cell.condition)
+    factory = Factory(cell.server, cell.key, cell.space, dict(cell.space_config))
+    memory: Memory = factory.make(cell.condition)
     planner = _planner(cell)
     env = BrickInsertionEnv(cell.difficulty, cell.executor)
     results: list[EpisodeResult] = []
@@ -131,6 +146,7 @@ def _episode(
     memory_tokens: list[int] = []
     number = 0
     success = False
+    failures: dict[str, int] = {}
     while True:
         candidates = info["candidates"]
         applied: tuple[tuple[str, str], ...] = ()
@@ -151,6 +167,9 @@ def _episode(
         observation, _, terminated, truncated, info = env.step(text)
         worked = info["error_code"] == 0 and info["progress"]
         history.append((info["action"], worked))
+        if not worked:
+            cause = failure_kind(info["symbolic_state"], info["fail_tag"])
+            failures[cause] = failures.get(cause, 0) + 1
         memory.observe(
             Step(
                 label,
@@ -180,6 +199,7 @@ def _episode(
         memory_tokens=statistics.fmean(memory_tokens),
         drifted=drifted,
         stale_served=_stale(served, snapshot) if drifted else 0,
+        failures=failures,
     )
 
 
@@ -203,6 +223,15 @@ def _drift_report(results: list[EpisodeResult], drift_at: int) -> dict[str, Any]
     }
 
 
+def _total_failures(results: list[EpisodeResult]) -> dict[str, float]:
+    """Wasted actions per episode, by cause."""
+    totals: dict[str, int] = {}
+    for result in results:
+        for cause, count in result.failures.items():
+            totals[cause] = totals.get(cause, 0) + count
+    return {k: round(v / max(1, len(results)), 2) for k, v in sorted(totals.items())}
+
+
 def _summary(cell: Cell, results: list[EpisodeResult], seconds: float) -> dict[str, Any]:
     summary: dict[str, Any] = {
         "task": "brick",
@@ -216,6 +245,7 @@ def _summary(cell: Cell, results: list[EpisodeResult], seconds: float) -> dict[s
         "mean_steps": round(statistics.fmean(r.steps for r in results), 2) if results else 0.0,
         "prompt_tokens": round(statistics.fmean(r.prompt_tokens for r in results), 1),
         "memory_tokens": round(statistics.fmean(r.memory_tokens for r in results), 1),
+        "failures": _total_failures(results),
         "seconds": round(seconds, 2),
         "episodes_per_second": round(len(results) / seconds, 2) if seconds else None,
         "params": PriorParams(**cell.params).as_dict() if cell.planner == "prior" else {},

@@ -33,6 +33,7 @@ class CycleSettings:
     cluster_min_size: int = 2
     cluster_similarity: float = 0.6
     hypotheses_per_cluster: int = 2
+    draft_accuracy: float | None = None  # None: drafts need the purity promotion needs
     initial_confidence: float = 0.5
     hypothesis_ttl_episodes: int = 100
     resonance: bool = True
@@ -210,7 +211,7 @@ def draft(
             existing_fingerprints=frozenset(known_prints),
             limit=settings.hypotheses_per_cluster,
             min_support=settings.thresholds.promote_support,
-            min_purity=settings.thresholds.promote_accuracy,
+            min_purity=settings.draft_accuracy or settings.thresholds.promote_accuracy,
         )
         try:
             made_here = make(brief)

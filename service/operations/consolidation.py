@@ -56,6 +56,7 @@ def cycle_settings(config: SpaceConfig) -> CycleSettings:
         cluster_min_size=config.cluster_min_size,
         cluster_similarity=config.cluster_similarity,
         hypotheses_per_cluster=config.hypotheses_per_cluster,
+        draft_accuracy=config.draft_accuracy,
         initial_confidence=config.initial_confidence,
         hypothesis_ttl_episodes=config.hypothesis_ttl_episodes,
         resonance=config.resonance,

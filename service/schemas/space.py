@@ -58,6 +58,9 @@ class SpaceConfig(Strict):
     promote_confidence: float = Field(default=0.8, ge=0, le=1)
     promote_support: int = Field(default=3, ge=1)
     promote_accuracy: float = Field(default=0.85, ge=0, le=1)
+    draft_accuracy: float | None = Field(
+        default=None, ge=0.5, le=1, description="Purity a draft needs; default promote_accuracy"
+    )
     promote_evidence_z: float = Field(default=1.64, ge=0, le=5)
     refute_confidence: float = Field(default=0.3, ge=0, le=1)
     refute_contradictions: int = Field(default=2, ge=1)
@@ -99,6 +102,7 @@ class SpaceConfigPatch(Strict):
     promote_confidence: float | None = Field(default=None, ge=0, le=1)
     promote_support: int | None = Field(default=None, ge=1)
     promote_accuracy: float | None = Field(default=None, ge=0, le=1)
+    draft_accuracy: float | None = Field(default=None, ge=0.5, le=1)
     promote_evidence_z: float | None = Field(default=None, ge=0, le=5)
     refute_confidence: float | None = Field(default=None, ge=0, le=1)
     refute_contradictions: int | None = Field(default=None, ge=1)

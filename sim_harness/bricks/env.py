@@ -9,6 +9,7 @@ memory rules, each candidate action with the state it would act in.
 
 from __future__ import annotations
 
+import string
 from dataclasses import replace
 from typing import Any
 
@@ -82,11 +83,12 @@ class BrickInsertionEnv(gym.Env[dict[str, Any], str]):
         self.physics = physics_for(executor)
         self.render_mode = render_mode
         self.image_size = image_size
-        observation: dict[str, spaces.Space[Any]] = {"text": spaces.Text(max_length=4000)}
+        text = spaces.Text(max_length=4000, charset=string.printable)
+        observation: dict[str, spaces.Space[Any]] = {"text": text}
         if render_mode == "rgb_array":
             observation["image"] = spaces.Box(0, 255, (image_size, image_size, 3), np.uint8)
         self.observation_space = spaces.Dict(observation)
-        self.action_space = spaces.Text(max_length=64)
+        self.action_space = spaces.Text(max_length=64, charset=string.printable)
         self.world: World | None = None
 
     def _observe(self) -> dict[str, Any]:

@@ -10,7 +10,7 @@ would balance on a knife's edge, or whose dependencies form a cycle, are drawn a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations
 
 import numpy as np
@@ -18,7 +18,9 @@ import numpy as np
 from sim_harness.bricks.board import COLORS, SUPPORT_MARGIN, Board, Brick, Voxel
 
 DIFFICULTIES = {"easy": (2, 3), "medium": (4, 5), "hard": (6, 8)}
-STEP_LIMITS = {"easy": 10, "medium": 18, "hard": 22}
+# An episode may take the oracle's number of steps plus this many: enough for every board,
+# tight enough that a planner wasting steps runs out (the calibration of the `prior` planner).
+STEP_SLACK = {"easy": 8, "medium": 15, "hard": 5}
 BEAM_HEIGHT = 3
 MAX_TRIES = 400
 
@@ -32,10 +34,11 @@ class Episode:
     seed: int
     inserted: frozenset[str]
     lying: frozenset[str]
+    oracle_steps: int = 0
 
     @property
     def step_limit(self) -> int:
-        return STEP_LIMITS[self.difficulty]
+        return self.oracle_steps + STEP_SLACK[self.difficulty]
 
 
 @dataclass
@@ -217,6 +220,20 @@ def _start(rng: np.random.Generator, board: Board) -> tuple[frozenset[str], froz
     return frozenset(), frozenset()
 
 
+def _oracle_steps(episode: Episode) -> int:
+    from sim_harness.bricks.symbolic import SymbolicPhysics
+    from sim_harness.bricks.world import start, step
+    from sim_harness.planners.oracle import Oracle
+
+    probe = replace(episode, oracle_steps=10_000)
+    world, oracle, physics = start(probe), Oracle(), SymbolicPhysics()
+    while not step(world, oracle.act(world), physics).finished:
+        pass
+    if not world.solved:
+        raise RuntimeError(f"the oracle cannot solve seed {episode.seed} ({episode.difficulty})")
+    return world.steps
+
+
 def generate(seed: int, difficulty: str) -> Episode:
     """The episode for ``seed``: the same seed always gives the same board and start."""
     low, high = DIFFICULTIES[difficulty]
@@ -226,5 +243,6 @@ def generate(seed: int, difficulty: str) -> Episode:
         board = _draw(rng, count)
         if board is not None:
             inserted, lying = _start(rng, board)
-            return Episode(board, difficulty, seed, inserted, lying)
+            episode = Episode(board, difficulty, seed, inserted, lying)
+            return replace(episode, oracle_steps=_oracle_steps(episode))
     raise RuntimeError(f"no board for seed {seed} ({difficulty}) in {MAX_TRIES} draws")

@@ -30,8 +30,8 @@ class PriorParams:
     """The documented calibration (sim_harness/README.md): with no memory it lands near the
     paper's no-memory rates (easy 83%, medium 53%, hard 28%)."""
 
-    notice_lying: float = 0.45  # reorients a lying brick in hand before inserting it
-    retry_failed: float = 0.55  # tries again an insert that has just failed
+    notice_lying: float = 0.3  # reorients a lying brick in hand before inserting it
+    retry_failed: float = 0.75  # tries again an insert that has just failed
     remove_when_stuck: float = 0.6  # weight of taking a brick out after a failure
     remove_otherwise: float = 0.02
     revisit: float = 0.35  # weight of picking the brick it has just put down

@@ -1,0 +1,88 @@
+"""`physmem-sim bench` end to end: its own service, every memory condition, results, plots."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sim_harness.cli import main
+from sim_harness.local_service import local_service
+from sim_harness.memory import CONDITIONS
+from sim_harness.runner import Cell, run_cell
+from tests.chat_server import Answer, chat_server
+
+
+def test_every_condition_runs_and_writes_results_and_plots(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "results.json"
+    code = main(
+        [
+            "bench", "--task", "brick", "--difficulty", "easy", "--episodes", "6",
+            "--conditions", ",".join(CONDITIONS), "--seed", "3", "--workers", "2",
+            "--out", str(out), "--no-progress",
+        ]
+    )  # fmt: skip
+    assert code == 0
+    results = json.loads(out.read_text())["results"]
+    assert [r["condition"] for r in results] == list(CONDITIONS)
+    for result in results:
+        assert {"task", "difficulty", "condition", "planner", "executor", "episodes",
+                "success_rate", "token_ratio"} <= set(result)  # fmt: skip
+        assert result["episodes"] == 6
+        assert len(result["curve"]) == 6
+    full = next(r for r in results if r["condition"] == "physmem")
+    assert full["token_ratio"] == 1.0
+    assert next(r for r in results if r["condition"] == "none")["memory_tokens"] == 0
+    printed = capsys.readouterr().out
+    assert "| PhysMem (full) |" in printed
+    assert "(89%)" in printed  # the paper's figure beside ours
+    for name in ("learning", "resonance", "scaling"):
+        png = tmp_path / f"results-{name}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_same_seed_gives_the_same_results(tmp_path: Path) -> None:
+    curves = []
+    for run in range(2):
+        out = tmp_path / f"r{run}.json"
+        main(["bench", "--difficulty", "medium", "--episodes", "8", "--conditions",
+              "none,physmem", "--seed", "5", "--out", str(out), "--no-progress"])  # fmt: skip
+        results = json.loads(out.read_text())["results"]
+        curves.append([[e["success"], e["steps"], e["principles"]] for r in results
+                       for e in r["curve"]])  # fmt: skip
+    assert curves[0] == curves[1]
+
+
+def test_drift_is_reported_and_the_stale_principle_stops_being_served() -> None:
+    with local_service() as (url, key):
+        result = run_cell(Cell("medium", "physmem", 70, 2, url, key, drift_at=35))
+    drift = result["drift"]
+    assert drift["drift_at"] == 35
+    assert drift["stale_principles_at_drift"] >= 1  # it had learned how bricks must be turned
+    assert drift["episodes_until_stale_unserved"] is not None
+    assert drift["episodes_until_stale_unserved"] <= 20
+
+
+def test_the_openai_planner_through_a_chat_completions_server(tmp_path: Path) -> None:
+    out = tmp_path / "chat.json"
+    with chat_server() as chat:
+        # A model that first rambles, then answers as asked.
+        chat.script(Answer(text="I would like to think first."), Answer(text='{"action": "done"}'))
+        code = main(
+            ["bench", "--difficulty", "easy", "--episodes", "2", "--conditions", "physmem",
+             "--planner", "openai", "--openai-base-url", chat.base_url, "--openai-model", "m",
+             "--out", str(out), "--no-progress"]
+        )  # fmt: skip
+        prompts = chat.user_texts()
+    assert code == 0
+    result = json.loads(out.read_text())["results"][0]
+    assert result["planner"] == "openai"
+    assert result["episodes"] == 2
+    first = prompts[0]
+    for section in ("## Task", "## Actions", "## Current state", "## Long-term memory"):
+        assert section in first
+    assert "In the hand: nothing." in first
+    assert any("Answer with exactly one of" in p for p in prompts)  # the correction was sent
