@@ -1,9 +1,11 @@
-"""One consolidation cycle at 500, 3,000 and 10,000 experiences (hashing embedder, induction).
+"""One consolidation cycle at 500, 3,000 and 10,000 experiences (induction drafter).
 
-    python -m bench.consolidation [--sizes 500,3000,10000] [--repeat 3]
+    python -m bench.consolidation [--sizes 500,3000,10000] [--repeat 3] [--embedder minilm]
 
 In-process on a temporary SQLite database; the cycle's report splits read, decide and write.
-No language model is involved, so no LLM time is excluded.
+The drafter is `induction`, so no language-model time is in these figures (with the `openai`
+drafter a report's `llm_ms` gives the model's share separately). With `minilm` the first cycle
+embeds every distinct state and stores the vectors; later cycles reuse them.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from tests.synthetic import World
 KEY = "pm_bench_" + "k" * 20
 
 
-def cycle(size: int, repeat: int) -> dict[str, Any]:
+def cycle(size: int, repeat: int, embedder: str) -> dict[str, Any]:
     with migrated_settings(KEY) as settings:
         world = World(seed=1)
         with TestClient(create_app(settings)) as client:
@@ -37,7 +39,11 @@ def cycle(size: int, repeat: int) -> dict[str, Any]:
             client.post(
                 "/v1/spaces",
                 headers=headers,
-                json={"name": "c", "task": {"name": "c"}, "config": {"n_max": size * 2}},
+                json={
+                    "name": "c",
+                    "task": {"name": "c"},
+                    "config": {"n_max": size * 2, "embedder": embedder},
+                },
             )
             made = 0
             episode = 0
@@ -56,7 +62,9 @@ def cycle(size: int, repeat: int) -> dict[str, Any]:
         database.dispose()
     first = runs[0]
     return {
+        "embedder": embedder,
         "experiences": size,
+        "embedded_first_cycle": first.details.get("embedded"),
         "first_cycle_ms": round(first.duration_ms, 1),
         "read_ms": first.details["read_ms"],
         "decide_ms": first.details["think_ms"],
@@ -73,13 +81,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="500,3000,10000")
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--out", default="bench/results/consolidation.json")
+    parser.add_argument("--embedder", default="hashing", choices=["hashing", "minilm"])
+    parser.add_argument("--out", default=None)
     args = parser.parse_args()
-    rows = [cycle(int(s), args.repeat) for s in args.sizes.split(",")]
+    rows = [cycle(int(s), args.repeat, args.embedder) for s in args.sizes.split(",")]
     for row in rows:
         print(json.dumps(row))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(rows, indent=2) + "\n")
+    suffix = "" if args.embedder == "hashing" else f"-{args.embedder}"
+    out = Path(args.out or f"bench/results/consolidation{suffix}.json")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(rows, indent=2) + "\n")
 
 
 if __name__ == "__main__":

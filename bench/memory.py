@@ -1,6 +1,8 @@
-"""Service RSS idle and after 100,000 experiences (hashing embedder; minilm is not built yet).
+"""Service RSS idle, after 100,000 experiences, and after a consolidation cycle.
 
-python -m bench.memory [--experiences 100000]
+python -m bench.memory [--experiences 100000] [--embedder minilm]
+
+With `minilm` the cycle loads the model (once per process) and embeds the distinct states.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from bench.ingest import _items
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--experiences", type=int, default=100_000)
-    parser.add_argument("--out", default="bench/results/memory.json")
+    parser.add_argument("--embedder", default="hashing", choices=["hashing", "minilm"])
+    parser.add_argument("--out", default=None)
     args = parser.parse_args()
     with (
         service(env={"PHYSMEM_SCHEDULER": "false"}) as (url, key, pid),
@@ -29,7 +32,12 @@ def main() -> None:
         assert pid is not None
         idle = rss_mb(pid)
         client.post(
-            "/v1/spaces", json={"name": "m", "task": {"name": "m"}, "config": {"n_max": 10**7}}
+            "/v1/spaces",
+            json={
+                "name": "m",
+                "task": {"name": "m"},
+                "config": {"n_max": 10**7, "embedder": args.embedder},
+            },
         ).raise_for_status()
         items = _items("m", args.experiences)
         for start in range(0, len(items), 1000):
@@ -44,10 +52,13 @@ def main() -> None:
         "after_experiences_mb": round(loaded, 1),
         "after_a_cycle_mb": round(after_cycle, 1),
         "experiences": args.experiences,
+        "embedder": args.embedder,
     }
     print(json.dumps(result))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
+    suffix = "" if args.embedder == "hashing" else f"-{args.embedder}"
+    out = Path(args.out or f"bench/results/memory{suffix}.json")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":

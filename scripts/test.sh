@@ -36,7 +36,7 @@ else
   echo "################################################################" >&2
 fi
 
-.venv/bin/ruff check service clients migrations tests bench
+.venv/bin/ruff check service clients migrations tests bench sim_harness
 .venv/bin/mypy
 # pytest exits 5 when it collects nothing; set -e turns that into a failure too.
 .venv/bin/pytest "$@"

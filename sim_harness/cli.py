@@ -24,7 +24,7 @@ from typing import Any
 
 from sim_harness.bricks.generator import DIFFICULTIES
 from sim_harness.memory import CONDITIONS
-from sim_harness.report import table, token_ratios, write_plots
+from sim_harness.report import merge, table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
 
 
@@ -86,7 +86,28 @@ def parser() -> argparse.ArgumentParser:
     bench.add_argument("--openai-model", default=os.environ.get("PHYSMEM_SIM_OPENAI_MODEL"))
     bench.add_argument("--no-progress", action="store_true")
     bench.set_defaults(handler=run_bench)
+    report = commands.add_parser("report", help="merge results of several seeds into one table")
+    report.add_argument("results", nargs="+", type=Path, help="results.json files of bench")
+    report.add_argument("--out", type=Path, default=Path("summary.json"))
+    report.set_defaults(handler=run_report)
     return top
+
+
+def run_report(args: argparse.Namespace) -> int:
+    runs = []
+    for path in args.results:
+        try:
+            runs.append(json.loads(path.read_text())["results"])
+        except (OSError, ValueError, KeyError) as error:
+            raise SystemExit(f"physmem-sim: cannot read {path}: {error}") from error
+    merged = merge(runs)
+    token_ratios(merged)
+    print(table(merged))
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({"results": merged}, indent=1))
+    for path in write_plots(merged, args.out.parent, args.out.stem):
+        print(f"plot: {path}")
+    return 0
 
 
 def _params(pairs: Sequence[str]) -> dict[str, float]:

@@ -40,6 +40,7 @@ PAPER: dict[str, dict[str, Any]] = {
     "principles": {"label": "Only Principles", "success": (67, 51, 21), "tokens": (0.4, 0.35, 0.3)},
 }
 LEVELS = ("easy", "medium", "hard")
+IDENTITY = ("task", "difficulty", "condition", "planner", "executor")
 
 
 def token_ratios(results: Sequence[dict[str, Any]]) -> None:
@@ -64,6 +65,8 @@ def table(results: Sequence[dict[str, Any]]) -> str:
         for level in levels:
             result = by.get((level, condition))
             ours = f"{100 * result['success_rate']:.0f}%" if result else "-"
+            if result and result.get("success_sd"):
+                ours += f" ±{100 * result['success_sd']:.0f}"
             theirs = f"{paper['success'][LEVELS.index(level)]}%" if paper else "-"
             cells.append(f"{ours} ({theirs})")
         ratios = [by[(lv, condition)].get("token_ratio") for lv in levels if (lv, condition) in by]
@@ -77,6 +80,49 @@ def table(results: Sequence[dict[str, Any]]) -> str:
         label = paper["label"] if paper else condition
         lines.append(f"| {label} | " + " | ".join(cells) + f" | {ours_tokens} ({theirs_tokens}) |")
     return "\n".join(lines)
+
+
+def merge(runs: Sequence[Sequence[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """Cells of several seeds merged per (difficulty, condition): success averaged, with its
+    spread over seeds, and the curves averaged episode by episode."""
+    cells: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for results in runs:
+        for result in results:
+            cells.setdefault((result["difficulty"], result["condition"]), []).append(result)
+    merged = []
+    for group in cells.values():
+        rates = [r["success_rate"] for r in group]
+        length = min(len(r["curve"]) for r in group)
+        curve = []
+        for index in range(length):
+            episodes = [r["curve"][index] for r in group]
+            rhos = [e["rho"] for e in episodes if e["rho"] is not None]
+            curve.append(
+                {
+                    "index": index,
+                    "success": statistics.fmean(float(e["success"]) for e in episodes),
+                    "rho": statistics.fmean(rhos) if rhos else None,
+                    "principles": round(statistics.fmean(e["principles"] for e in episodes)),
+                }
+            )
+        merged.append(
+            {
+                **{k: group[0][k] for k in IDENTITY},
+                "episodes": sum(r["episodes"] for r in group),
+                "seeds": [r["seed"] for r in group],
+                "success_rate": round(statistics.fmean(rates), 4),
+                "success_sd": round(statistics.stdev(rates), 4) if len(rates) > 1 else 0.0,
+                "mean_steps": round(statistics.fmean(r["mean_steps"] for r in group), 2),
+                "prompt_tokens": round(statistics.fmean(r["prompt_tokens"] for r in group), 1),
+                "memory_tokens": round(statistics.fmean(r["memory_tokens"] for r in group), 1),
+                "failures": {
+                    k: round(statistics.fmean(r["failures"].get(k, 0.0) for r in group), 2)
+                    for k in sorted({k for r in group for k in r["failures"]})
+                },
+                "curve": curve,
+            }
+        )
+    return merged
 
 
 def _moving(values: Sequence[float], window: int) -> list[float]:

@@ -20,7 +20,7 @@ from sim_harness.bricks.board import COLORS, SUPPORT_MARGIN, Board, Brick, Voxel
 DIFFICULTIES = {"easy": (2, 3), "medium": (4, 5), "hard": (6, 8)}
 # An episode may take the oracle's number of steps plus this many: enough for every board,
 # tight enough that a planner wasting steps runs out (the calibration of the `prior` planner).
-STEP_SLACK = {"easy": 8, "medium": 15, "hard": 5}
+STEP_SLACK = {"easy": 7, "medium": 17, "hard": 5}
 BEAM_HEIGHT = 3
 MAX_TRIES = 400
 

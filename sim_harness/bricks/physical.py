@@ -48,7 +48,8 @@ def _xml(board: Board, placed: Collection[str], moving: str | None) -> str:
         '<geom name="floor" type="plane" size="5 5 0.1" rgba="0.8 0.8 0.8 1"/>',
         f'<geom name="slab" type="box" pos="{half} {half} {slab_half - LIFT / 2}" '
         f'size="{half} {half} {slab_half - LIFT / 2}" rgba="0.55 0.45 0.35 1"/>',
-        f'<camera name="overview" pos="{half} {-3 * half} {8 * half}" xyaxes="1 0 0 0 0.9 0.45"/>',
+        f'<camera name="overview" pos="{half} {-0.9 * half} {3.2 * half}" '
+        'xyaxes="1 0 0 0 0.8 0.6" fovy="50"/>',
     ]
     for brick in board.bricks:
         if brick.color not in placed and brick.color != moving:

@@ -35,7 +35,7 @@ class PriorParams:
     remove_when_stuck: float = 0.6  # weight of taking a brick out after a failure
     remove_otherwise: float = 0.02
     revisit: float = 0.35  # weight of picking the brick it has just put down
-    done_early: float = 0.012  # weight of declaring done before the end
+    done_early: float = 0.004  # probability, per decision with the hand empty, of "done"
     grounding_noise: float = 0.05
     compliance: float = 0.9
     strength: float = 2.5  # how far one full-weight vote moves a candidate (log odds)
@@ -113,8 +113,6 @@ class PriorPlanner:
                 return p.remove_when_stuck if failed_recently else p.remove_otherwise
             color = text.split()[-1]
             return p.revisit if last_text == f"put down {color}" else 1.0
-        if kind == "done":
-            return p.done_early
         return 0.01
 
     def choose(
@@ -133,6 +131,18 @@ class PriorPlanner:
         )
         notices = rng.random() < p.notice_lying
         listens = rng.random() < p.compliance
+        # Declaring "done" is a belief about the whole board, not a move that competes with
+        # the others: it has a probability of its own, which memory can lower or raise, and
+        # does not grow because memory warns against every other move.
+        done = [c for c in candidates if c[1]["action_type"] == "done"]
+        if done:
+            text, state, _ = done[0]
+            votes = memory.votes("done", text, state) if listens else []
+            if rng.random() < min(1.0, p.done_early * _factor(votes, p)):
+                return Choice(
+                    text, tuple((v.tier, v.rule_id) for v in votes if v.rule_id and v.tier)
+                )
+            candidates = [c for c in candidates if c[1]["action_type"] != "done"]
         weights: list[float] = []
         applied: list[list[tuple[str, str]]] = []
         for text, state, then in candidates:
