@@ -143,6 +143,8 @@ def write_plots(results: Sequence[dict[str, Any]], folder: Path, stem: str) -> l
     levels = [lv for lv in LEVELS if any(r["difficulty"] == lv for r in results)]
     written: list[Path] = []
 
+    palette = [plt.get_cmap("tab20")(i / 20) for i in range(20)]
+    plt.rcParams["axes.prop_cycle"] = matplotlib.rcsetup.cycler(color=palette)
     figure, axes = plt.subplots(1, len(levels), figsize=(5 * len(levels), 3.6), squeeze=False)
     for axis, level in zip(axes[0], levels, strict=True):
         for result in (r for r in results if r["difficulty"] == level):

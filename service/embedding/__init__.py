@@ -20,6 +20,7 @@ class Embedder(Protocol):
     name: str
     dimensions: int
     stored: bool  # worth keeping per experience (a model), or cheaper to recompute
+    centre: bool  # cluster on vectors minus their mean (a sentence model's shared component)
 
     def states(self, states: Sequence[Mapping[str, Any]]) -> NDArray[np.float32]: ...
 
@@ -30,6 +31,7 @@ class Hashing:
     name = "hashing"
     dimensions = hashing.DIMENSIONS
     stored = False
+    centre = False
 
     def states(self, states: Sequence[Mapping[str, Any]]) -> NDArray[np.float32]:
         return hashing.embed_states(states)

@@ -61,6 +61,7 @@ class MiniLM:
     name = "minilm"
     dimensions = DIMENSIONS
     stored = True
+    centre = True
 
     def __init__(self) -> None:
         self._texts: OrderedDict[str, NDArray[np.float32]] = OrderedDict()

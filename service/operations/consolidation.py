@@ -169,6 +169,17 @@ def _read(session: Session, space: Space) -> _Snapshot:
     )
 
 
+def centred(vectors: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Vectors minus their mean, renormalised. A sentence model gives every state of one task
+    a large shared component (cosine 0.7 to 0.95 between any two), which would put them all
+    in one cluster; without it the differences decide."""
+    if len(vectors) < 2:
+        return vectors
+    shifted = vectors - vectors.mean(axis=0, keepdims=True)
+    norms = np.linalg.norm(shifted, axis=1, keepdims=True)
+    return np.asarray(shifted / np.where(norms == 0, 1.0, norms), dtype=np.float32)
+
+
 def _embedding(
     embedder: Embedder, known: dict[str, bytes], fresh: dict[int, bytes]
 ) -> Callable[[Sequence[Case]], NDArray[np.float32]]:
@@ -191,7 +202,7 @@ def _embedding(
             for vector, index in zip(computed, missing, strict=True):
                 out[index] = vector
                 fresh[cases[index].id] = vector.astype(np.float32).tobytes()
-        return out
+        return centred(out) if embedder.centre else out
 
     return embed
 

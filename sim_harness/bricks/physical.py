@@ -94,6 +94,7 @@ def quaternion_error(q: np.ndarray, target: np.ndarray = IDENTITY) -> float:
 
 @dataclass
 class _Scene:
+    board: Board  # kept so its id cannot be reused by another board while cached
     model: Any
     data: Any
     body: int
@@ -109,11 +110,11 @@ class MujocoPhysics:
     def _scene(self, board: Board, placed: Collection[str], moving: str) -> _Scene:
         key = (id(board), frozenset(placed), moving)
         scene = self._scenes.get(key)
-        if scene is None:
+        if scene is None or scene.board is not board:
             model = mujoco.MjModel.from_xml_string(_xml(board, placed, moving))
             tops = [z for b in board.bricks for _, _, z in b.voxels]
             scene = _Scene(
-                model, mujoco.MjData(model), model.body(moving).id, (max(tops) + 2) * VOXEL
+                board, model, mujoco.MjData(model), model.body(moving).id, (max(tops) + 2) * VOXEL
             )
             self._scenes[key] = scene
             while len(self._scenes) > SCENE_CACHE:

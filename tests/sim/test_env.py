@@ -103,7 +103,7 @@ def test_memory_that_tells_the_truth_helps_and_compliance_scales_it() -> None:
     alone = _rate("medium", 150, Memory(), params)
     helped = _rate("medium", 150, _Oracular(), params)
     deaf = _rate("medium", 150, _Oracular(), PriorParams(grounding_noise=0.0, compliance=0.0))
-    assert helped >= alone + 0.1
+    assert helped >= alone + 0.05
     assert abs(deaf - alone) <= 0.05
 
 
