@@ -265,11 +265,20 @@ class InductionDrafter:
         known = self._scores.get(key)
         if known is not None:
             return known
-        tests: list[Matcher] = [compile_predicate(c) for c in conditions]
-        matched = [c for c in population if all(test(c.state) for test in tests)]
-        scored = _Candidate(
-            conditions, frozenset(c.id for c in matched), sum(1 for c in matched if not c.success)
-        )
+        if len(conditions) > 1:
+            # A conjunction matches what every one of its conditions matches.
+            parts = [self._score((c,), population).matched for c in conditions]
+            ids = frozenset.intersection(*parts)
+            failed = sum(1 for c in population if c.id in ids and not c.success)
+            scored = _Candidate(conditions, ids, failed)
+        else:
+            test: Matcher = compile_predicate(conditions[0])
+            matched = [c for c in population if test(c.state)]
+            scored = _Candidate(
+                conditions,
+                frozenset(c.id for c in matched),
+                sum(1 for c in matched if not c.success),
+            )
         self._scores[key] = scored
         return scored
 
