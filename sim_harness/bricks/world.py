@@ -15,7 +15,6 @@ from typing import Any, Literal, Protocol
 from sim_harness.bricks.generator import Episode
 
 ActionType = Literal["pick", "putdown", "reorient", "insert", "done"]
-ACTION_TYPES: tuple[ActionType, ...] = ("pick", "putdown", "reorient", "insert", "done")
 _VERBS = {"pick": "pick up", "putdown": "put down", "reorient": "reorient", "insert": "insert"}
 Insertion = Literal["in", "blocked", "unseated"]
 
@@ -92,10 +91,6 @@ class Outcome:
     fail_tag: str | None
     success: bool  # the episode is solved
     finished: bool  # solved, declared done, or out of steps
-
-    @property
-    def ok(self) -> bool:
-        return self.error_code == 0 and self.progress
 
 
 def symbolic_state(world: World, action: Action) -> dict[str, Any]:
