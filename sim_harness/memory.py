@@ -89,10 +89,6 @@ class Memory:
     def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
         return []
 
-    def prompt_tokens(self) -> int:
-        """What this memory adds to a planner prompt at this decision."""
-        return tokens(self.prompt_text())
-
     def prompt_text(self) -> str:
         """Memory as a language-model planner reads it."""
         return ""
@@ -179,9 +175,14 @@ class _Recorded(Memory):
         self.buffer = []
         return results
 
-    def end(self, episode: str, success: bool) -> None:
-        self.record()
+    def _finish(self, episode: str, success: bool) -> list[Any]:
+        """Record the episode's steps in one batch and end it; the record results."""
+        results = self.record()
         self.last_rho = self.client.end_episode(episode, success).mean_rho
+        return results
+
+    def end(self, episode: str, success: bool) -> None:
+        self._finish(episode, success)
 
     def close(self) -> None:
         self.client.close()
@@ -206,9 +207,7 @@ class PhysMem(_Recorded):
         self._surprised = False
         self._rules: list[_Rule] = []
         self._served: list[tuple[str, str, dict[str, Any]]] = []
-        self._tokens = 0
         self._block = ""
-        self.surprised = False
 
     def begin(self, episode: str) -> None:
         # Rules change only when a cycle runs, and the harness runs cycles between episodes:
@@ -216,7 +215,6 @@ class PhysMem(_Recorded):
         context = self.client.context()
         self._served = [(r.tier, r.id, r.when) for r in (*context.principles, *context.hypotheses)]
         self._rules = [_rule(r) for r in (*context.principles, *context.hypotheses)]
-        self._tokens = context.token_estimate
         self._block = context.prompt_block
         self.context = context
 
@@ -229,12 +227,8 @@ class PhysMem(_Recorded):
     def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
         return _rule_votes(self._rules, action_type, state)
 
-    def prompt_tokens(self) -> int:
-        return self._tokens
-
     def end(self, episode: str, success: bool) -> None:
-        results = self.record()
-        self.last_rho = self.client.end_episode(episode, success).mean_rho
+        results = self._finish(episode, success)
         # What the scheduler does, on the episode clock: a cycle once surprises are pending
         # and ``cycle_every`` episodes have passed since the last (its debounce).
         self._surprised |= any(r.surprise for r in results)

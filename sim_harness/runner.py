@@ -16,18 +16,10 @@ from typing import Any
 
 from physmem_client.prompt import compose
 
-from sim_harness.bricks.env import BrickInsertionEnv
+from sim_harness.bricks.env import ACTION_MENU, PLANNER_TASK, BrickInsertionEnv
 from sim_harness.bricks.generator import generate
 from sim_harness.memory import Factory, Memory, Step, tokens
 from sim_harness.planners.prior import PriorParams, PriorPlanner
-
-ACTIONS = {
-    "pick up <color>": "grasp a brick from the table or the board",
-    "put down <color>": "put the held brick on the table",
-    "reorient <color>": "turn the held brick upright",
-    "insert <color>": "insert the held brick into its slot",
-    "done": "declare the board finished",
-}
 
 
 @dataclass(frozen=True)
@@ -158,9 +150,7 @@ def _episode(
             choice = planner.choose(candidates, history, memory, rng)
             text, applied = choice.text, choice.applied
         block = memory.prompt_text()
-        base = compose(
-            task="Insert every brick into the board.", actions=ACTIONS, state=observation["text"]
-        )
+        base = compose(task=PLANNER_TASK, actions=ACTION_MENU, state=observation["text"])
         memory_tokens.append(tokens(block))
         prompt_tokens.append(base.token_estimate + tokens(block))
         memory.decided()

@@ -21,6 +21,16 @@ from sim_harness.bricks.generator import Episode, generate
 from sim_harness.bricks.symbolic import SymbolicPhysics
 from sim_harness.bricks.world import Action, Outcome, Physics, World, start, step, symbolic_state
 
+# What a language-model planner is told of the task, and the token count of every condition.
+PLANNER_TASK = "Insert every brick into its slot in the board."
+ACTION_MENU = {
+    "pick up <color>": "grasp a brick from the table or the board",
+    "put down <color>": "put the held brick on the table",
+    "reorient <color>": "turn the held brick over",
+    "insert <color>": "insert the held brick into its slot",
+    "done": "declare the board finished",
+}
+
 
 def physics_for(name: str) -> Physics:
     if name == "symbolic":

@@ -17,15 +17,8 @@ from typing import Any
 from physmem_client.prompt import compose
 
 from service.reflection.chat_client import Endpoint, complete
+from sim_harness.bricks.env import ACTION_MENU, PLANNER_TASK
 from sim_harness.memory import Memory
-
-ACTIONS = {
-    "pick up <color>": "grasp a brick from the table or the board",
-    "put down <color>": "put the held brick on the table",
-    "reorient <color>": "turn the held brick the way its slot takes it",
-    "insert <color>": "insert the held brick into its slot",
-    "done": "declare the board finished",
-}
 
 
 def _normal(text: str) -> str:
@@ -69,8 +62,8 @@ class ChatPlanner:
         context = getattr(memory, "context", None)
         guidance = [] if context is not None else memory.prompt_text().splitlines()
         return compose(
-            task="Insert every brick into its slot in the board.",
-            actions=ACTIONS,
+            task=PLANNER_TASK,
+            actions=ACTION_MENU,
             state=observation,
             context=context,
             guidance=[g for g in guidance if g.strip()],

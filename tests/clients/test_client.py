@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 from physmem_client import (
@@ -17,7 +15,6 @@ from physmem_client import (
     NotFound,
     Outcome,
     PreconditionFailed,
-    RetryPolicy,
     RuleChanges,
     RuleDraft,
     TaskCard,
@@ -25,12 +22,12 @@ from physmem_client import (
     evaluate,
 )
 
+from tests.clients.conftest import FAST
 from tests.clients.flaky import flaky_server
 from tests.conftest import ADMIN
 from tests.e2e.server import Server
 from tests.synthetic import World
 
-FAST = RetryPolicy(attempts=4, backoff=0.01, max_backoff=0.05)
 AVOID = RuleDraft(
     type="AVOID",
     statement="Do not insert into a blocked slot.",
@@ -38,13 +35,6 @@ AVOID = RuleDraft(
     when={"key": "target_blocked_by_colors", "op": "nonempty"},
     confidence=0.9,
 )
-
-
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[Server]:
-    running = Server(f"sqlite:///{tmp_path / 'c.db'}", tmp_path, ADMIN).start()
-    yield running
-    running.stop()
 
 
 def test_operator_and_robot_flow(server: Server) -> None:

@@ -5,17 +5,14 @@ sections, with nothing of the wire format leaking into it."""
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
-from pathlib import Path
 
-import pytest
-from physmem_client import MemoryClient, RetryPolicy, RuleDraft, TaskCard, compose
+from physmem_client import MemoryClient, RuleDraft, TaskCard, compose
 from physmem_client.prompt import SECTIONS
 
+from tests.clients.conftest import FAST
 from tests.conftest import ADMIN
 from tests.e2e.server import Server
 
-FAST = RetryPolicy(attempts=4, backoff=0.01, max_backoff=0.05)
 STATE = {
     "action_type": "insert",
     "target_signature": "long beam",
@@ -28,13 +25,6 @@ RULES = [
     ("principle", 0.7, "SEQUENCE", "Insert the green brick before the blue one."),
     ("hypothesis", 0.5, "PREFER", "Reorient a brick that lies on its side before inserting it."),
 ]
-
-
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[Server]:
-    running = Server(f"sqlite:///{tmp_path / 'p.db'}", tmp_path, ADMIN).start()
-    yield running
-    running.stop()
 
 
 def test_the_prompt_block_reads_well_inside_the_planner_prompt(server: Server) -> None:
