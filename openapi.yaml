@@ -6,51 +6,72 @@ info:
     Bearer <key>`.'
   version: 0.1.0
 paths:
-  /healthz:
+  /v1/spaces/{space}/context:
     get:
       tags:
-      - operations
-      summary: Healthz
-      description: The process is up.
-      operationId: healthz
+      - memory
+      summary: Get Context
+      description: The rules that apply to this action and state, ranked, and the prompt block.
+      operationId: getContext
+      security:
+      - HTTPBearer: []
+      parameters:
+      - name: space
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Space
+      - name: k
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: integer
+            maximum: 50
+            minimum: 0
+          - type: 'null'
+          description: Principles to serve
+          title: K
+        description: Principles to serve
+      - name: action_type
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 100
+          - type: 'null'
+          title: Action Type
+      - name: q
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 1000
+          - type: 'null'
+          description: Text to rank by
+          title: Q
+        description: Text to rank by
+      - name: state
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 4000
+          - type: 'null'
+          description: The symbolic state as JSON
+          title: State
+        description: The symbolic state as JSON
       responses:
         '200':
           description: Successful Response
           content:
             application/json:
               schema:
-                additionalProperties:
-                  type: string
-                type: object
-                title: Response Healthz
-  /readyz:
-    get:
-      tags:
-      - operations
-      summary: Readyz
-      description: The database answers and its schema is at the migration head.
-      operationId: readyz
-      responses:
-        '200':
-          description: Successful Response
-          content:
-            application/json:
-              schema:
-                title: Response Readyz
-        '503':
-          description: Database unreachable or not at the migration head
-  /metrics:
-    get:
-      tags:
-      - operations
-      summary: Metrics
-      description: 'Prometheus text format: requests, latency, experiences, rules per tier.'
-      operationId: metrics
-      responses:
-        '200':
-          description: Prometheus text exposition
-          content:
-            text/plain: {}
+                $ref: '#/components/schemas/ContextRead'
         '401':
           description: No key, or an unknown or revoked one
           content:
@@ -75,29 +96,37 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
-      security:
-      - HTTPBearer: []
-  /v1/spaces:
+        '404':
+          description: No such space or record
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+  /v1/spaces/{space}/consolidate:
     post:
       tags:
-      - spaces
-      summary: Create Space
-      operationId: createSpace
+      - memory
+      summary: Consolidate Space
+      description: 'Run one consolidation cycle now and answer its report. The cycle manages its own
+
+        transactions, so this route holds none while it runs.'
+      operationId: consolidateSpace
       security:
       - HTTPBearer: []
-      requestBody:
+      parameters:
+      - name: space
+        in: path
         required: true
-        content:
-          application/json:
-            schema:
-              $ref: '#/components/schemas/SpaceCreate'
+        schema:
+          type: string
+          title: Space
       responses:
-        '201':
+        '200':
           description: Successful Response
           content:
             application/json:
               schema:
-                $ref: '#/components/schemas/SpaceRead'
+                $ref: '#/components/schemas/ConsolidationReportRead'
         '401':
           description: No key, or an unknown or revoked one
           content:
@@ -118,6 +147,12 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
         '403':
           description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: No such space or record
           content:
             application/json:
               schema:
@@ -128,70 +163,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+  /v1/spaces/{space}/stats:
     get:
       tags:
-      - spaces
-      summary: List Spaces
-      operationId: listSpaces
-      security:
-      - HTTPBearer: []
-      parameters:
-      - name: cursor
-        in: query
-        required: false
-        schema:
-          anyOf:
-          - type: string
-          - type: 'null'
-          description: next_cursor of the previous page
-          title: Cursor
-        description: next_cursor of the previous page
-      - name: limit
-        in: query
-        required: false
-        schema:
-          type: integer
-          maximum: 500
-          minimum: 1
-          default: 100
-          title: Limit
-      responses:
-        '200':
-          description: Successful Response
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/Page_SpaceRead_'
-        '401':
-          description: No key, or an unknown or revoked one
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '422':
-          description: The request is invalid; detail says where
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '429':
-          description: The key is over its request rate; see Retry-After
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '403':
-          description: The key's role or spaces do not allow this
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-  /v1/spaces/{space}:
-    get:
-      tags:
-      - spaces
-      summary: Get Space
-      operationId: getSpace
+      - memory
+      summary: Get Stats
+      description: Counts per tier, resonance per episode, and the latest consolidation reports.
+      operationId: getStats
       security:
       - HTTPBearer: []
       parameters:
@@ -207,127 +185,7 @@ paths:
           content:
             application/json:
               schema:
-                $ref: '#/components/schemas/SpaceRead'
-        '401':
-          description: No key, or an unknown or revoked one
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '422':
-          description: The request is invalid; detail says where
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '429':
-          description: The key is over its request rate; see Retry-After
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '403':
-          description: The key's role or spaces do not allow this
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '404':
-          description: No such space or record
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-    patch:
-      tags:
-      - spaces
-      summary: Update Space
-      operationId: updateSpace
-      security:
-      - HTTPBearer: []
-      parameters:
-      - name: space
-        in: path
-        required: true
-        schema:
-          type: string
-          title: Space
-      - name: if-match
-        in: header
-        required: false
-        schema:
-          anyOf:
-          - type: string
-          - type: 'null'
-          description: An ETag from a GET; 412 when stale
-          title: If-Match
-        description: An ETag from a GET; 412 when stale
-      requestBody:
-        required: true
-        content:
-          application/json:
-            schema:
-              $ref: '#/components/schemas/SpaceUpdate'
-      responses:
-        '200':
-          description: Successful Response
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/SpaceRead'
-        '401':
-          description: No key, or an unknown or revoked one
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '422':
-          description: The request is invalid; detail says where
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '429':
-          description: The key is over its request rate; see Retry-After
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '403':
-          description: The key's role or spaces do not allow this
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '404':
-          description: No such space or record
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '412':
-          description: If-Match names an old version
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-    delete:
-      tags:
-      - spaces
-      summary: Delete Space
-      operationId: deleteSpace
-      security:
-      - HTTPBearer: []
-      parameters:
-      - name: space
-        in: path
-        required: true
-        schema:
-          type: string
-          title: Space
-      responses:
-        '204':
-          description: Successful Response
+                $ref: '#/components/schemas/StatsRead'
         '401':
           description: No key, or an unknown or revoked one
           content:
@@ -654,6 +512,360 @@ paths:
             image/png: {}
             image/jpeg: {}
             image/webp: {}
+        '401':
+          description: No key, or an unknown or revoked one
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '403':
+          description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: No such space or record
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+  /healthz:
+    get:
+      tags:
+      - operations
+      summary: Healthz
+      description: 'The process is up. Answered on the event loop: a busy thread pool is not a dead
+
+        process, and a liveness probe should not say it is.'
+      operationId: healthz
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                additionalProperties:
+                  type: string
+                type: object
+                title: Response Healthz
+  /readyz:
+    get:
+      tags:
+      - operations
+      summary: Readyz
+      description: The database answers and its schema is at the migration head.
+      operationId: readyz
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                title: Response Readyz
+        '503':
+          description: Database unreachable or not at the migration head
+  /metrics:
+    get:
+      tags:
+      - operations
+      summary: Metrics
+      description: 'Prometheus text format: requests, latency, experiences, rules per tier.'
+      operationId: metrics
+      responses:
+        '200':
+          description: Prometheus text exposition
+          content:
+            text/plain: {}
+        '401':
+          description: No key, or an unknown or revoked one
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '403':
+          description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+      security:
+      - HTTPBearer: []
+  /v1/spaces:
+    post:
+      tags:
+      - spaces
+      summary: Create Space
+      operationId: createSpace
+      security:
+      - HTTPBearer: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SpaceCreate'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SpaceRead'
+        '401':
+          description: No key, or an unknown or revoked one
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '403':
+          description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '409':
+          description: Conflicts with what is stored
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+    get:
+      tags:
+      - spaces
+      summary: List Spaces
+      operationId: listSpaces
+      security:
+      - HTTPBearer: []
+      parameters:
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: next_cursor of the previous page
+          title: Cursor
+        description: next_cursor of the previous page
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 100
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Page_SpaceRead_'
+        '401':
+          description: No key, or an unknown or revoked one
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '403':
+          description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+  /v1/spaces/{space}:
+    get:
+      tags:
+      - spaces
+      summary: Get Space
+      operationId: getSpace
+      security:
+      - HTTPBearer: []
+      parameters:
+      - name: space
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Space
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SpaceRead'
+        '401':
+          description: No key, or an unknown or revoked one
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '403':
+          description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: No such space or record
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+    patch:
+      tags:
+      - spaces
+      summary: Update Space
+      operationId: updateSpace
+      security:
+      - HTTPBearer: []
+      parameters:
+      - name: space
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Space
+      - name: if-match
+        in: header
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: An ETag from a GET; 412 when stale
+          title: If-Match
+        description: An ETag from a GET; 412 when stale
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SpaceUpdate'
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SpaceRead'
+        '401':
+          description: No key, or an unknown or revoked one
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: The request is invalid; detail says where
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '429':
+          description: The key is over its request rate; see Retry-After
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '403':
+          description: The key's role or spaces do not allow this
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: No such space or record
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '412':
+          description: If-Match names an old version
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+    delete:
+      tags:
+      - spaces
+      summary: Delete Space
+      operationId: deleteSpace
+      security:
+      - HTTPBearer: []
+      parameters:
+      - name: space
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Space
+      responses:
+        '204':
+          description: Successful Response
         '401':
           description: No key, or an unknown or revoked one
           content:
@@ -1549,216 +1761,6 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Page_RuleChangeRead_'
-        '401':
-          description: No key, or an unknown or revoked one
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '422':
-          description: The request is invalid; detail says where
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '429':
-          description: The key is over its request rate; see Retry-After
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '403':
-          description: The key's role or spaces do not allow this
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '404':
-          description: No such space or record
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-  /v1/spaces/{space}/context:
-    get:
-      tags:
-      - memory
-      summary: Get Context
-      description: The rules that apply to this action and state, ranked, and the prompt block.
-      operationId: getContext
-      security:
-      - HTTPBearer: []
-      parameters:
-      - name: space
-        in: path
-        required: true
-        schema:
-          type: string
-          title: Space
-      - name: k
-        in: query
-        required: false
-        schema:
-          anyOf:
-          - type: integer
-            maximum: 50
-            minimum: 0
-          - type: 'null'
-          description: Principles to serve
-          title: K
-        description: Principles to serve
-      - name: action_type
-        in: query
-        required: false
-        schema:
-          anyOf:
-          - type: string
-            maxLength: 100
-          - type: 'null'
-          title: Action Type
-      - name: q
-        in: query
-        required: false
-        schema:
-          anyOf:
-          - type: string
-            maxLength: 1000
-          - type: 'null'
-          description: Text to rank by
-          title: Q
-        description: Text to rank by
-      - name: state
-        in: query
-        required: false
-        schema:
-          anyOf:
-          - type: string
-            maxLength: 4000
-          - type: 'null'
-          description: The symbolic state as JSON
-          title: State
-        description: The symbolic state as JSON
-      responses:
-        '200':
-          description: Successful Response
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ContextRead'
-        '401':
-          description: No key, or an unknown or revoked one
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '422':
-          description: The request is invalid; detail says where
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '429':
-          description: The key is over its request rate; see Retry-After
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '403':
-          description: The key's role or spaces do not allow this
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '404':
-          description: No such space or record
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-  /v1/spaces/{space}/consolidate:
-    post:
-      tags:
-      - memory
-      summary: Consolidate Space
-      description: 'Run one consolidation cycle now and answer its report. The cycle manages its own
-
-        transactions, so this route holds none while it runs.'
-      operationId: consolidateSpace
-      security:
-      - HTTPBearer: []
-      parameters:
-      - name: space
-        in: path
-        required: true
-        schema:
-          type: string
-          title: Space
-      responses:
-        '200':
-          description: Successful Response
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ConsolidationReportRead'
-        '401':
-          description: No key, or an unknown or revoked one
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '422':
-          description: The request is invalid; detail says where
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '429':
-          description: The key is over its request rate; see Retry-After
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '403':
-          description: The key's role or spaces do not allow this
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '404':
-          description: No such space or record
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-        '409':
-          description: Conflicts with what is stored
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/ErrorBody'
-  /v1/spaces/{space}/stats:
-    get:
-      tags:
-      - memory
-      summary: Get Stats
-      description: Counts per tier, resonance per episode, and the latest consolidation reports.
-      operationId: getStats
-      security:
-      - HTTPBearer: []
-      parameters:
-      - name: space
-        in: path
-        required: true
-        schema:
-          type: string
-          title: Space
-      responses:
-        '200':
-          description: Successful Response
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/StatsRead'
         '401':
           description: No key, or an unknown or revoked one
           content:

@@ -6,6 +6,7 @@ python -m bench.context_latency [--principles 100,1000,10000] [--experiences 100
 from __future__ import annotations
 
 import argparse
+import asyncio
 import json
 import random
 import time
@@ -14,6 +15,7 @@ from typing import Any
 
 import httpx
 
+from bench._http import Connection
 from bench._server import percentile, service
 
 
@@ -38,13 +40,31 @@ def _principles(n: int) -> list[dict[str, Any]]:
     return rules
 
 
-def _timed(client: httpx.Client, method: str, url: str, n: int, **kwargs: Any) -> list[float]:
+async def _timed_async(
+    base_url: str, key: str, path: str, n: int, params: dict[str, Any] | None
+) -> list[float]:
+    connection = Connection(base_url, key)
     spent = []
-    for _ in range(n):
-        started = time.perf_counter()
-        client.request(method, url, **kwargs).raise_for_status()
-        spent.append(time.perf_counter() - started)
+    try:
+        for _ in range(n):
+            started = time.perf_counter()
+            status, _ = await connection.request("GET", path, params=params)
+            spent.append(time.perf_counter() - started)
+            if status != 200:
+                raise RuntimeError(f"GET {path}: {status}")
+    finally:
+        await connection.close()
     return spent
+
+
+def _timed(
+    client: httpx.Client, path: str, n: int, params: dict[str, Any] | None = None
+) -> list[float]:
+    """Sequential requests on one keep-alive connection, sent by the lean client, so that
+    the figures are the server's and not a general client's URL and header handling (which
+    costs httpx about as much as /healthz takes to answer)."""
+    key = client.headers["Authorization"].removeprefix("Bearer ")
+    return asyncio.run(_timed_async(str(client.base_url), key, path, n, params))
 
 
 def measure(
@@ -74,9 +94,9 @@ def measure(
         ).raise_for_status()
     state = json.dumps({"action_type": "insert", "slot": 7, "target_blocked_by_colors": ["r"]})
     params = {"action_type": "insert", "state": state}
-    _timed(client, "GET", f"/v1/spaces/{space}/context", 50, params=params)  # warm the cache
-    context = _timed(client, "GET", f"/v1/spaces/{space}/context", samples, params=params)
-    health = _timed(client, "GET", "/healthz", samples)
+    _timed(client, f"/v1/spaces/{space}/context", 50, params)  # warm the cache
+    context = _timed(client, f"/v1/spaces/{space}/context", samples, params)
+    health = _timed(client, "/healthz", samples)
     served = client.get(f"/v1/spaces/{space}/context", params=params).json()
     return {
         "principles": principles,
@@ -96,10 +116,15 @@ def main() -> None:
     parser.add_argument("--experiences", default="1000")
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--out", default="bench/results/context_latency.json")
+    parser.add_argument(
+        "--space-cache-seconds",
+        default="1",
+        help="the server's PHYSMEM_SPACE_CACHE_SECONDS; 0 reads the database on every request",
+    )
     args = parser.parse_args()
     rows = []
     with (
-        service() as (url, key, _),
+        service(env={"PHYSMEM_SPACE_CACHE_SECONDS": args.space_cache_seconds}) as (url, key, _),
         httpx.Client(
             base_url=url, headers={"Authorization": f"Bearer {key}"}, timeout=120
         ) as client,

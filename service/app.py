@@ -24,7 +24,7 @@ from service.jobs.locks import SpaceLocks
 from service.metrics import Metrics
 from service.operations import keys as key_operations
 from service.operations.keys import Authenticator
-from service.operations.served import ServedCache
+from service.operations.served import ServedCache, SpaceHeads
 from service.ratelimit import RateLimiter
 from service.settings import Settings
 from service.storage.keyframes import KeyframeStore
@@ -66,6 +66,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     consolidator = Consolidator(
         database, SpaceLocks(database.engine, settings.data_dir / "locks"), metrics, keyframes
     )
+    heads = SpaceHeads(settings.space_cache_seconds)
+    database.on_commit(heads.forget)
     runtime = Runtime(
         settings=settings,
         database=database,
@@ -74,6 +76,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         consolidator=consolidator,
         limiter=RateLimiter(settings.rate_limit_per_second, settings.rate_limit_burst),
         served=ServedCache(),
+        heads=heads,
         keyframes=keyframes,
         head_revision=head_revision(),
     )
@@ -96,13 +99,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     app = FastAPI(title="PhysMem", version=__version__, description=DESCRIPTION, lifespan=lifespan)
     app.state.runtime = runtime
+    # Routes are matched in order; the planner's and the robots' paths come first.
     for router in (
+        memory.router,
+        experiences.router,
         health.router,
         spaces.router,
-        experiences.router,
         rules.hypotheses,
         rules.principles,
-        memory.router,
         transfer.router,
         keys.router,
     ):

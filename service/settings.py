@@ -30,6 +30,13 @@ class Settings(BaseSettings):
     rate_limit_per_second: float = Field(default=200.0, ge=0, description="Per key; 0: off")
     rate_limit_burst: int = Field(default=400, ge=1)
     cors_origins: list[str] = Field(default_factory=list, description="Empty: CORS off")
+    space_cache_seconds: float = Field(
+        default=1.0,
+        ge=0,
+        description="How long a replica answers context from its copy of a space before "
+        "reading the database again; writes through the same replica are seen at once. "
+        "0: read it on every request",
+    )
     log_level: str = "INFO"
 
     @property

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 from typing import Annotated, Any
 
 from fastapi import Depends, Header, Query, Request
-from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from fastapi.concurrency import run_in_threadpool
+from fastapi.security import HTTPBearer
 from sqlalchemy.orm import Session
 
 from service.auth import Principal
@@ -16,7 +17,7 @@ from service.errors import TooManyRequests
 from service.jobs.consolidation import Consolidator
 from service.metrics import Metrics
 from service.operations.keys import Authenticator
-from service.operations.served import ServedCache
+from service.operations.served import ServedCache, SpaceHeads
 from service.ratelimit import RateLimiter, retry_after_header
 from service.schemas.common import ErrorBody
 from service.settings import Settings
@@ -34,13 +35,23 @@ class Runtime:
     consolidator: Consolidator
     limiter: RateLimiter
     served: ServedCache
+    heads: SpaceHeads
     keyframes: KeyframeStore
     head_revision: str | None
 
 
-def runtime(request: Request) -> Runtime:
+# The dependencies below are ``async def`` on purpose: FastAPI runs a plain ``def`` dependency
+# in the thread pool, and each such hop costs about as much as a whole /healthz answer. None of
+# them blocks; the one that may touch the database (a key not in the cache) hops explicitly.
+
+
+def runtime_of(request: Request) -> Runtime:
     found: Runtime = request.app.state.runtime
     return found
+
+
+async def runtime(request: Request) -> Runtime:
+    return runtime_of(request)
 
 
 RuntimeDep = Annotated[Runtime, Depends(runtime)]
@@ -72,28 +83,44 @@ class UnitOfWork:
         self._scope = None
 
 
-def work(request: Request, state: RuntimeDep) -> UnitOfWork:
+async def work(request: Request, state: RuntimeDep) -> UnitOfWork:
     return UnitOfWork(state.database, write=request.method not in _READS)
 
 
 WorkDep = Annotated[UnitOfWork, Depends(work)]
 
-_bearer = HTTPBearer(auto_error=False, description="An API key: `Authorization: Bearer <key>`")
 
+class KeyBearer(HTTPBearer):
+    """The bearer scheme in openapi.yaml, answering with the principal the key acts as.
 
-def principal(
-    state: RuntimeDep,
-    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
-) -> Principal:
-    who = state.authenticator(credentials.credentials if credentials else None)
-    wait = state.limiter.take(who.key_id)
-    if wait > 0:
-        raise TooManyRequests(
-            "this key is over its request rate; slow down",
-            headers={"Retry-After": retry_after_header(wait)},
+    One dependency, not a scheme and a dependency on it: FastAPI spends tens of microseconds
+    on each dependency of a request, and the context read is answered in about a hundred.
+    """
+
+    def __init__(self) -> None:
+        super().__init__(
+            scheme_name="HTTPBearer",
+            auto_error=False,
+            description="An API key: `Authorization: Bearer <key>`",
         )
-    return who
 
+    async def __call__(self, request: Request) -> Principal:  # type: ignore[override]
+        credentials = await super().__call__(request)
+        state = runtime_of(request)
+        secret = credentials.credentials if credentials else None
+        who = state.authenticator.cached(secret)
+        if who is None:
+            who = await run_in_threadpool(state.authenticator, secret)
+        wait = state.limiter.take(who.key_id)
+        if wait > 0:
+            raise TooManyRequests(
+                "this key is over its request rate; slow down",
+                headers={"Retry-After": retry_after_header(wait)},
+            )
+        return who
+
+
+principal = KeyBearer()
 
 PrincipalDep = Annotated[Principal, Depends(principal)]
 

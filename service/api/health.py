@@ -17,8 +17,9 @@ router = APIRouter(tags=["operations"])
 
 
 @router.get("/healthz", operation_id="healthz")
-def healthz() -> dict[str, str]:
-    """The process is up."""
+async def healthz() -> dict[str, str]:
+    """The process is up. Answered on the event loop: a busy thread pool is not a dead
+    process, and a liveness probe should not say it is."""
     return {"status": "ok"}
 
 

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request, Response
+from fastapi.concurrency import run_in_threadpool
 
-from service.api.deps import PrincipalDep, RuntimeDep, WorkDep, errors
+from service.api.deps import PrincipalDep, Runtime, RuntimeDep, WorkDep, errors, runtime_of
+from service.auth import Principal
 from service.operations import consolidation, context, stats
 from service.schemas.context import ContextRead
 from service.schemas.report import ConsolidationReportRead
@@ -15,12 +17,13 @@ from service.schemas.stats import StatsRead
 router = APIRouter(prefix="/v1/spaces/{space}", tags=["memory"])
 
 
-@router.get("/context", operation_id="getContext", responses=errors(403, 404))
-def get_context(
+@router.get(
+    "/context", operation_id="getContext", response_model=ContextRead, responses=errors(403, 404)
+)
+async def get_context(
     space: str,
-    work: WorkDep,
     who: PrincipalDep,
-    runtime: RuntimeDep,
+    request: Request,
     k: Annotated[int | None, Query(ge=0, le=50, description="Principles to serve")] = None,
     action_type: Annotated[str | None, Query(max_length=100)] = None,
     # Bounded so the whole request line stays under the HTTP parser's 80 KiB even when every
@@ -29,10 +32,35 @@ def get_context(
     state: Annotated[
         str | None, Query(max_length=4000, description="The symbolic state as JSON")
     ] = None,
-) -> ContextRead:
+) -> Response:
     """The rules that apply to this action and state, ranked, and the prompt block."""
-    with work as db:
-        return context.build(db, who, space, k, action_type, q, state, runtime.served)
+    # Most reads are answered from this process's copy of the space, on the event loop; the
+    # rest read the database on a worker thread (see service/operations/served.py).
+    runtime = runtime_of(request)  # not a dependency: each costs ~30 us on this path
+    served, heads = runtime.served, runtime.heads
+    answer = context.from_memory(who, space, k, action_type, q, state, served, heads)
+    if answer is None:
+        answer = await run_in_threadpool(
+            _context_from_database, runtime, who, space, k, action_type, q, state
+        )
+    # Serialised once, here: the operation built and checked the model, so FastAPI's second
+    # validation of the return value would only repeat that on the hottest path.
+    return Response(answer.model_dump_json(), media_type="application/json")
+
+
+def _context_from_database(
+    runtime: Runtime,
+    who: Principal,
+    space: str,
+    k: int | None,
+    action_type: str | None,
+    q: str | None,
+    state: str | None,
+) -> ContextRead:
+    with runtime.database.unit_of_work(write=False) as db:
+        return context.build(
+            db, who, space, k, action_type, q, state, runtime.served, runtime.heads
+        )
 
 
 @router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404, 409))

@@ -13,7 +13,7 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.errors import Forbidden, Invalid, NotFound
 from service.models import Space
-from service.repositories.spaces import SpaceRepository
+from service.repositories.spaces import SpaceHead, SpaceRepository
 from service.schemas.space import SpaceConfig
 
 
@@ -26,18 +26,34 @@ def require(principal: Principal, permission: Permission) -> None:
         raise Forbidden(f"a {principal.role} key may not do this ({permission})")
 
 
-def space_for(session: Session, principal: Principal, name: str, permission: Permission) -> Space:
-    """The space a request acts on, once the key is allowed to act on it."""
+def allowed(principal: Principal, name: str, permission: Permission) -> None:
+    """403 unless the key's role grants ``permission`` and its scope holds the space."""
     require(principal, permission)
     if not principal.may_touch(name):
         raise Forbidden(f"this key is not scoped to space {name!r}")
+
+
+def space_for(session: Session, principal: Principal, name: str, permission: Permission) -> Space:
+    """The space a request acts on, once the key is allowed to act on it."""
+    allowed(principal, name, permission)
     space = SpaceRepository(session).by_name(name)
     if space is None:
         raise NotFound(f"no space {name!r}")
     return space
 
 
-def config_of(space: Space) -> SpaceConfig:
+def head_for(
+    session: Session, principal: Principal, name: str, permission: Permission
+) -> SpaceHead:
+    """``space_for`` for the hot read paths: the few columns they need, no ORM entity."""
+    allowed(principal, name, permission)
+    head = SpaceRepository(session).head(name)
+    if head is None:
+        raise NotFound(f"no space {name!r}")
+    return head
+
+
+def config_of(space: Space | SpaceHead) -> SpaceConfig:
     return SpaceConfig.model_validate(space.config)
 
 

@@ -24,9 +24,11 @@ from service.loop.retrieval import (
     score,
 )
 from service.loop.rules import RuleView, expectation
-from service.operations.common import config_of, space_for
-from service.operations.served import ServedCache, ServedRuleData
+from service.operations.common import allowed, config_of, head_for
+from service.operations.served import ServedCache, ServedRuleData, SpaceHeads
+from service.repositories.spaces import SpaceHead
 from service.schemas.context import ContextRead, ServedRule
+from service.schemas.space import SpaceConfig
 
 
 def parse_state(text: str | None) -> dict[str, Any] | None:
@@ -90,6 +92,11 @@ def _rank(
     return [_served(rule, rule_score, importance(rule)) for rule_score, rule in top]
 
 
+# A context answered on the event loop must stay cheap: with more candidate rules than this,
+# or with a sentence model to run, it is answered on a worker thread instead.
+INLINE_CANDIDATES = 256
+
+
 def build(
     session: Session,
     principal: Principal,
@@ -99,13 +106,58 @@ def build(
     q: str | None,
     state_text: str | None,
     cache: ServedCache,
+    heads: SpaceHeads,
 ) -> ContextRead:
-    space = space_for(session, principal, space_name, Permission.CONTEXT_READ)
-    config = config_of(space)
+    """The context from the database, keeping the space row and its rules for later reads."""
+    ticket = heads.ticket()
+    space = head_for(session, principal, space_name, Permission.CONTEXT_READ)
+    heads.keep(space, ticket)
     state = parse_state(state_text)
+    snapshot = cache.get(session, space)
+    return _answer(
+        space, config_of(space), snapshot.candidates(action_type, state), k, action_type, q, state
+    )
+
+
+def from_memory(
+    principal: Principal,
+    space_name: str,
+    k: int | None,
+    action_type: str | None,
+    q: str | None,
+    state_text: str | None,
+    cache: ServedCache,
+    heads: SpaceHeads,
+) -> ContextRead | None:
+    """The context without touching the database, when this process holds a fresh copy of
+    the space and its rules and the answer is cheap to compute; otherwise None."""
+    allowed(principal, space_name, Permission.CONTEXT_READ)
+    space = heads.fresh(space_name)
+    snapshot = None if space is None else cache.peek(space)
+    if space is None or snapshot is None:
+        return None
+    config = config_of(space)
+    if q and config.embedder != "hashing":
+        return None
+    state = parse_state(state_text)
+    candidates = snapshot.candidates(action_type, state)
+    if len(candidates) > INLINE_CANDIDATES:
+        return None
+    return _answer(space, config, candidates, k, action_type, q, state)
+
+
+def _answer(
+    space: SpaceHead,
+    config: SpaceConfig,
+    candidates: Sequence[ServedRuleData],
+    k: int | None,
+    action_type: str | None,
+    q: str | None,
+    state: Mapping[str, Any] | None,
+) -> ContextRead:
     principles: list[ServedRuleData] = []
     hypotheses: list[ServedRuleData] = []
-    for rule in cache.get(session, space).candidates(action_type, state):
+    for rule in candidates:
         if not _applies(rule.view, action_type, state):
             continue
         if rule.tier == "principle":

@@ -134,6 +134,18 @@ class Authenticator:
         self._cache: dict[str, _Cached] = {}
         self._lock = threading.Lock()
 
+    def cached(self, secret: str | None) -> Principal | None:
+        """The principal from the cache alone, without touching the database; None when the
+        key has to be looked up. Raises for a missing key or one known to be unknown."""
+        if not secret:
+            raise Unauthenticated("missing bearer key")
+        wanted = digest(secret)
+        with self._lock:
+            hit = self._cache.get(wanted)
+        if hit is None or hit.until < time.monotonic():
+            return None
+        return self._checked(hit, wanted)
+
     def __call__(self, secret: str | None) -> Principal:
         if not secret:
             raise Unauthenticated("missing bearer key")
@@ -147,6 +159,10 @@ class Authenticator:
                 if len(self._cache) >= self._size:
                     self._cache.clear()
                 self._cache[wanted] = hit
+        return self._checked(hit, wanted)
+
+    @staticmethod
+    def _checked(hit: _Cached, wanted: str) -> Principal:
         if hit.principal is None or not same_digest(hit.digest, wanted):
             raise Unauthenticated("unknown or revoked key")
         return hit.principal

@@ -2,11 +2,16 @@
 
 Every change to a space's rules bumps ``spaces.rules_revision`` in the same transaction, so a
 request that reads the space row knows whether its replica's copy is current.
+
+``SpaceHeads`` keeps that row itself for a moment, so that most context reads touch no
+database at all: a write through this process drops its space's row the moment it commits, and
+a write through another replica is seen within ``ttl`` seconds.
 """
 
 from __future__ import annotations
 
 import threading
+import time
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -18,6 +23,7 @@ from service.loop.rules import RuleView, index_key
 from service.models import Rule, Space
 from service.operations.rules import view
 from service.repositories.rules import RuleRepository
+from service.repositories.spaces import SpaceHead
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,7 +127,7 @@ class ServedCache:
         self._entries: OrderedDict[int, tuple[int, Snapshot]] = OrderedDict()
         self._lock = threading.Lock()
 
-    def get(self, session: Session, space: Space) -> Snapshot:
+    def get(self, session: Session, space: Space | SpaceHead) -> Snapshot:
         with self._lock:
             entry = self._entries.get(space.id)
             if entry is not None and entry[0] == space.rules_revision:
@@ -134,3 +140,61 @@ class ServedCache:
             while len(self._entries) > self._spaces:
                 self._entries.popitem(last=False)
         return snapshot
+
+    def peek(self, space: SpaceHead) -> Snapshot | None:
+        """The snapshot at the space's revision if this process holds it, else None."""
+        with self._lock:
+            entry = self._entries.get(space.id)
+            if entry is None or entry[0] != space.rules_revision:
+                return None
+            self._entries.move_to_end(space.id)
+            return entry[1]
+
+
+@dataclass(frozen=True, slots=True)
+class Ticket:
+    """Taken before a space row is read: when, and how many forgets had happened by then."""
+
+    at: float
+    generation: int
+
+
+class SpaceHeads:
+    """Space rows by name, each kept for ``ttl`` seconds after it was read (0: never kept)."""
+
+    def __init__(self, ttl: float, spaces: int = 1024) -> None:
+        self._ttl = ttl
+        self._spaces = spaces
+        self._entries: dict[str, tuple[float, SpaceHead]] = {}
+        self._generation = 0
+        self._lock = threading.Lock()
+
+    def fresh(self, name: str) -> SpaceHead | None:
+        with self._lock:
+            entry = self._entries.get(name)
+        if entry is None or entry[0] < time.monotonic():
+            return None
+        return entry[1]
+
+    def ticket(self) -> Ticket:
+        with self._lock:
+            return Ticket(time.monotonic(), self._generation)
+
+    def keep(self, head: SpaceHead, ticket: Ticket) -> None:
+        """Keep a row read after ``ticket`` was taken, unless a commit through this process
+        changed some space in between: that row may predate the commit."""
+        if self._ttl <= 0:
+            return
+        with self._lock:
+            if ticket.generation != self._generation:
+                return
+            if len(self._entries) >= self._spaces:
+                self._entries.clear()
+            self._entries[head.name] = (ticket.at + self._ttl, head)
+
+    def forget(self, space_ids: frozenset[int]) -> None:
+        """Called after a commit that changed these spaces."""
+        with self._lock:
+            self._generation += 1
+            for name in [n for n, (_, h) in self._entries.items() if h.id in space_ids]:
+                del self._entries[name]

@@ -98,6 +98,7 @@ def update(
         merged = {**space.config, **body.config.model_dump(exclude_none=True)}
         space.config = _validated(merged).model_dump(mode="json")
     space.version += 1
+    SpaceRepository(session).configured(space.id)
     session.flush()
     return space
 

@@ -1,17 +1,38 @@
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
+from dataclasses import dataclass
 from datetime import datetime
+from typing import Any
 
 from sqlalchemy import case, select, update
 from sqlalchemy.orm import Session
 
+from service.db.session import note_changed
 from service.models import Space
+
+
+@dataclass(frozen=True, slots=True)
+class SpaceHead:
+    """What serving a context needs of a space, read without loading the ORM entity."""
+
+    id: int
+    name: str
+    config: dict[str, Any]
+    rules_revision: int
+    episodes_ended: int
+
+
+_HEAD = select(Space.id, Space.name, Space.config, Space.rules_revision, Space.episodes_ended)
 
 
 class SpaceRepository:
     def __init__(self, session: Session) -> None:
         self.session = session
+
+    def head(self, name: str) -> SpaceHead | None:
+        row = self.session.execute(_HEAD.where(Space.name == name)).one_or_none()
+        return None if row is None else SpaceHead(*row)
 
     def by_name(self, name: str) -> Space | None:
         return self.session.scalars(select(Space).where(Space.name == name)).one_or_none()
@@ -37,8 +58,13 @@ class SpaceRepository:
         return space
 
     def delete(self, space: Space) -> None:
+        note_changed(self.session, space.id)
         self.session.delete(space)
         self.session.flush()
+
+    def configured(self, space_id: int) -> None:
+        """The space's config or task changed (the entity itself is flushed by the caller)."""
+        note_changed(self.session, space_id)
 
     def note_surprises(self, space_id: int, count: int, at: datetime) -> None:
         # An atomic increment: concurrent writers never lose each other's surprises.
@@ -50,6 +76,7 @@ class SpaceRepository:
 
     def touch_rules(self, space_id: int) -> None:
         """Mark the space's rules as changed, for every replica's cache."""
+        note_changed(self.session, space_id)
         self.session.execute(
             update(Space)
             .where(Space.id == space_id)
@@ -58,6 +85,7 @@ class SpaceRepository:
         )
 
     def advance_clock(self, space_id: int) -> int:
+        note_changed(self.session, space_id)
         self.session.execute(
             update(Space)
             .where(Space.id == space_id)

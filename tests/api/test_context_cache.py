@@ -1,0 +1,145 @@
+"""Context from a replica's copy of the space: no database work on a hit, writes through the
+same replica served at once, another replica's writes within the configured seconds."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+from fastapi.testclient import TestClient
+from sqlalchemy import event
+
+from service.app import create_app
+from service.operations.context import INLINE_CANDIDATES
+from service.operations.served import SpaceHeads
+from service.repositories.spaces import SpaceHead
+from service.settings import Settings
+from tests.conftest import ADMIN, Api
+
+STATE = json.dumps({"slot": 3, "blocked_by": ["red"]})
+
+
+@contextmanager
+def replica(settings: Settings, **overrides: Any) -> Iterator[tuple[Api, list[str]]]:
+    """An app on the shared database, and the SQL statements it sends from now on."""
+    values = {**settings.model_dump(), **overrides}
+    app = create_app(Settings(_env_file=None, **values))  # type: ignore[call-arg]
+    statements: list[str] = []
+    engine = app.state.runtime.database.engine
+    listener = lambda *args: statements.append(str(args[2]))  # noqa: E731
+    event.listen(engine, "before_cursor_execute", listener)
+    with TestClient(app) as client:
+        yield Api(client, ADMIN), statements
+
+
+def served(api: Api, space: str = "lab", **params: Any) -> list[str]:
+    response = api.get(
+        f"/v1/spaces/{space}/context", params={"action_type": "insert", "state": STATE, **params}
+    )
+    assert response.status_code == 200, response.text
+    return [p["statement"] for p in response.json()["principles"]]
+
+
+def principle(api: Api, statement: str, **fields: Any) -> str:
+    body = {"type": "AVOID", "statement": statement, "actions": ["insert"], **fields}
+    response = api.post("/v1/spaces/lab/principles", json=body)
+    assert response.status_code == 201, response.text
+    return str(response.json()["id"])
+
+
+def test_a_warm_read_sends_no_sql(migrated: Settings) -> None:
+    with replica(migrated, space_cache_seconds=600) as (api, statements):
+        api.space()
+        principle(api, "Slot three jams.", when={"key": "slot", "op": "eq", "value": 3})
+        assert served(api) == ["Slot three jams."]
+        statements.clear()
+        for _ in range(5):
+            assert served(api) == ["Slot three jams."]
+        assert statements == []
+
+
+def test_writes_through_this_replica_are_served_at_once(migrated: Settings) -> None:
+    with replica(migrated, space_cache_seconds=600) as (api, _):
+        api.space()
+        first = principle(api, "First rule.", confidence=0.9)
+        assert served(api) == ["First rule."]
+        principle(api, "Second rule.", confidence=0.8, when={"key": "slot", "op": "lt", "value": 9})
+        assert served(api) == ["First rule.", "Second rule."]
+        api.patch(f"/v1/spaces/lab/principles/{first}", json={"status": "retired"})
+        assert served(api) == ["Second rule."]
+        etag = api.get("/v1/spaces/lab").headers["ETag"]
+        changed = api.patch(
+            "/v1/spaces/lab",
+            json={"config": {"principles_in_prompt": 0}},
+            headers={"If-Match": etag},
+        )
+        assert changed.status_code == 200, changed.text
+        assert served(api) == []
+        assert api.delete("/v1/spaces/lab").status_code == 204
+        assert api.get("/v1/spaces/lab/context").status_code == 404
+
+
+def test_the_episode_clock_reaches_the_served_importance(migrated: Settings) -> None:
+    with replica(migrated, space_cache_seconds=600) as (api, _):
+        api.space(decay_gamma=0.5)
+        principle(api, "Fades.")
+        before = api.get("/v1/spaces/lab/context").json()["principles"][0]["importance"]
+        api.post("/v1/spaces/lab/episodes/e1/end", json={"success": True})
+        after = api.get("/v1/spaces/lab/context").json()["principles"][0]["importance"]
+        assert after < before
+
+
+def test_another_replicas_writes_are_seen_within_the_configured_seconds(
+    migrated: Settings,
+) -> None:
+    with (
+        replica(migrated, space_cache_seconds=0) as (writer, _),
+        replica(migrated, space_cache_seconds=0) as (uncached, _),
+        replica(migrated, space_cache_seconds=0.5) as (cached, _),
+    ):
+        writer.space()
+        principle(writer, "Old rule.")
+        assert served(uncached) == served(cached) == ["Old rule."]
+        principle(writer, "New rule.", confidence=0.5, when={"key": "slot", "op": "ge", "value": 0})
+        assert served(uncached) == ["Old rule.", "New rule."]
+        deadline = time.monotonic() + 10
+        while served(cached) != ["Old rule.", "New rule."]:
+            assert time.monotonic() < deadline, "the other replica's rule never arrived"
+            time.sleep(0.05)
+
+
+def test_many_candidates_are_answered_the_same_off_the_event_loop(migrated: Settings) -> None:
+    rules = [
+        {
+            "type": "AVOID",
+            "statement": f"Rule {i}.",
+            "actions": ["insert"],
+            "when": {"key": "slot", "op": "lt", "value": 10 + i},
+            "confidence": 0.9 - i / 1000,
+        }
+        for i in range(INLINE_CANDIDATES + 10)
+    ]
+    rules.append({**rules[0], "statement": "Best rule.", "when": {}, "confidence": 0.99})
+    with (
+        replica(migrated, space_cache_seconds=600) as (api, _),
+        replica(migrated, space_cache_seconds=0) as (uncached, _),
+    ):
+        api.space()
+        assert api.post("/v1/spaces/lab/import", json={"principles": rules}).status_code == 200
+        assert served(api, k=3) == served(uncached, k=3) == ["Best rule.", "Rule 0.", "Rule 1."]
+
+
+def test_a_row_read_across_a_commit_is_not_kept() -> None:
+    heads = SpaceHeads(ttl=600)
+    row = SpaceHead(id=1, name="lab", config={}, rules_revision=4, episodes_ended=0)
+    ticket = heads.ticket()
+    heads.forget(frozenset({2}))  # a commit lands while the row is being read
+    heads.keep(row, ticket)
+    assert heads.fresh("lab") is None
+    heads.keep(row, heads.ticket())
+    assert heads.fresh("lab") == row
+    heads.forget(frozenset({1}))
+    assert heads.fresh("lab") is None
