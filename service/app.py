@@ -7,6 +7,7 @@ import sys
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
+import anyio.to_thread
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from sqlalchemy.exc import IntegrityError
@@ -67,7 +68,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         database, SpaceLocks(database.engine, settings.data_dir / "locks"), metrics, keyframes
     )
     heads = SpaceHeads(settings.space_cache_seconds)
+    served = ServedCache()
     database.on_commit(heads.forget)
+    database.on_commit(served.forget)
     runtime = Runtime(
         settings=settings,
         database=database,
@@ -75,7 +78,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         metrics=metrics,
         consolidator=consolidator,
         limiter=RateLimiter(settings.rate_limit_per_second, settings.rate_limit_burst),
-        served=ServedCache(),
+        served=served,
         heads=heads,
         keyframes=keyframes,
         head_revision=head_revision(),
@@ -84,6 +87,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         bootstrap_admin(settings)
+        # Few threads: requests past them wait their turn on the event loop, which stays free
+        # to answer context from memory, instead of every thread queueing for the one GIL.
+        anyio.to_thread.current_default_thread_limiter().total_tokens = settings.worker_threads
+        if settings.switch_interval_ms:
+            sys.setswitchinterval(settings.switch_interval_ms / 1000)
         scheduler = (
             scheduler_module.start(consolidator, settings.scheduler_tick_seconds)
             if settings.scheduler

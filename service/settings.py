@@ -37,6 +37,12 @@ class Settings(BaseSettings):
         "reading the database again; writes through the same replica are seen at once. "
         "0: read it on every request",
     )
+    worker_threads: int = Field(
+        default=8,
+        ge=1,
+        description="Threads for database work per process (requests past them queue)",
+    )
+    switch_interval_ms: float = Field(default=0, ge=0)
     log_level: str = "INFO"
 
     @property

@@ -37,7 +37,6 @@ REPLAYED = "Idempotent-Replayed"
 def record_experiences(
     space: str,
     body: Annotated[ExperiencePost, Body()],
-    work: WorkDep,
     who: PrincipalDep,
     state: RuntimeDep,
     response: Response,
@@ -47,17 +46,24 @@ def record_experiences(
     items = body.experiences if isinstance(body, ExperienceBatch) else [body]
     # Images are decoded before the write transaction opens, so no lock waits on Pillow.
     frames = experiences.check_keyframes(state.keyframes, items)
-    with work as db:
-        recorded = experiences.record(
-            db, who, space, items, state.settings.max_batch, state.served, state.keyframes, frames
-        )
-        if recorded.created == 0:
-            response.status_code = status.HTTP_200_OK
-            response.headers[REPLAYED] = "true"
-        surprises = sum(1 for r in recorded.results if r.surprise)
-        state.metrics.experiences.inc(recorded.created, space=space)
-        state.metrics.surprises.inc(surprises if recorded.created else 0, space=space)
-        return RecordBatchResult(items=recorded.results) if batch else recorded.results[0]
+    # The operation runs its own two transactions: it decides before it takes the write lock.
+    recorded = experiences.record(
+        state.database,
+        who,
+        space,
+        items,
+        state.settings.max_batch,
+        state.served,
+        state.keyframes,
+        frames,
+    )
+    if recorded.created == 0:
+        response.status_code = status.HTTP_200_OK
+        response.headers[REPLAYED] = "true"
+    surprises = sum(1 for r in recorded.results if r.surprise)
+    state.metrics.experiences.inc(recorded.created, space=space)
+    state.metrics.surprises.inc(surprises if recorded.created else 0, space=space)
+    return RecordBatchResult(items=recorded.results) if batch else recorded.results[0]
 
 
 @router.get("/experiences", operation_id="listExperiences", responses=errors(403, 404))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 
 from sqlalchemy import Engine
 from sqlalchemy.orm import Session, sessionmaker
@@ -11,12 +12,23 @@ from sqlalchemy.orm import Session, sessionmaker
 from service.db.engine import WRITE_OPTION
 
 _CHANGED = "physmem.changed_spaces"
+_DELETED = "physmem.deleted_spaces"
 
 
-def note_changed(session: Session, space_id: int) -> None:
-    """Record that this transaction changes what a space serves (its rules, clock or config),
-    so that the process's caches drop their copy once the transaction commits."""
+@dataclass(frozen=True)
+class Committed:
+    """The spaces a committed write changed (rules, clock or config) or deleted."""
+
+    changed: frozenset[int]
+    deleted: frozenset[int]
+
+
+def note_changed(session: Session, space_id: int, *, deleted: bool = False) -> None:
+    """Record that this transaction changes what a space serves, so that the process's
+    caches drop their copy once the transaction commits."""
     session.info.setdefault(_CHANGED, set()).add(space_id)
+    if deleted:
+        session.info.setdefault(_DELETED, set()).add(space_id)
 
 
 class Database:
@@ -24,7 +36,7 @@ class Database:
 
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
-        self._committed: list[Callable[[frozenset[int]], None]] = []
+        self._committed: list[Callable[[Committed], None]] = []
         self._read = sessionmaker(bind=engine, expire_on_commit=False, autoflush=False)
         self._write = sessionmaker(
             bind=engine.execution_options(**{WRITE_OPTION: True}),
@@ -40,9 +52,11 @@ class Database:
             if write:
                 session.commit()
                 changed = session.info.pop(_CHANGED, None)
+                deleted = session.info.pop(_DELETED, set())
                 if changed:
+                    committed = Committed(frozenset(changed), frozenset(deleted))
                     for listener in self._committed:
-                        listener(frozenset(changed))
+                        listener(committed)
             else:
                 session.rollback()
         except BaseException:
@@ -51,8 +65,8 @@ class Database:
         finally:
             session.close()
 
-    def on_commit(self, listener: Callable[[frozenset[int]], None]) -> None:
-        """Call ``listener`` with the ids of the spaces a committed write changed."""
+    def on_commit(self, listener: Callable[[Committed], None]) -> None:
+        """Call ``listener`` after each committed write that changed some space."""
         self._committed.append(listener)
 
     def dispose(self) -> None:

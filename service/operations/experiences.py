@@ -12,17 +12,25 @@ from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.db.base import utcnow
+from service.db.session import Database
 from service.errors import Conflict, Invalid, NotFound
 from service.loop.forgetting import carried
 from service.loop.resonance import active_rules, resonance
 from service.loop.rules import Observed, RuleView
-from service.models import Experience, Rule, Space
-from service.operations.common import config_of, content_hash, encode_cursor, int_cursor, space_for
+from service.models import Experience, Rule
+from service.operations.common import (
+    config_of,
+    content_hash,
+    encode_cursor,
+    head_for,
+    int_cursor,
+    space_for,
+)
 from service.operations.rules import view
-from service.operations.served import ServedCache
+from service.operations.served import ServedCache, Snapshot
 from service.repositories.experiences import ExperienceFilter, ExperienceRepository
 from service.repositories.rules import RuleRepository
-from service.repositories.spaces import SpaceRepository
+from service.repositories.spaces import SpaceHead, SpaceRepository
 from service.schemas.common import Page
 from service.schemas.experience import ExperienceCreate, ExperienceRead, RecordResult
 from service.storage.keyframes import Checked, KeyframeStore
@@ -65,18 +73,23 @@ def result(row: Experience) -> RecordResult:
 class _Rules:
     """The rules an incoming experience can be checked against, fetched once per request."""
 
-    served: list[RuleView]
+    snapshot: Snapshot
     by_id: dict[str, RuleView]
 
     @classmethod
-    def load(cls, session: Session, space: Space, wanted: set[str], cache: ServedCache) -> _Rules:
+    def load(
+        cls, session: Session, space: SpaceHead, wanted: set[str], cache: ServedCache
+    ) -> _Rules:
         snapshot = cache.get(session, space)
-        served = [r.view for r in snapshot.rules]
         by_id = {r.id: r.view for r in snapshot.rules}
         missing = wanted - by_id.keys()
         if missing:
             by_id.update({r.id: view(r) for r in RuleRepository(session).by_ids(space.id, missing)})
-        return cls(served, by_id)
+        return cls(snapshot, by_id)
+
+    def candidates(self, action: str, state: dict[str, Any]) -> list[RuleView]:
+        """The served rules that can predict this action in this state (a superset)."""
+        return [r.view for r in self.snapshot.candidates(action, state)]
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,7 +122,7 @@ def check_keyframes(store: KeyframeStore, items: Sequence[ExperienceCreate]) -> 
 
 
 def _observation(
-    item: ExperienceCreate, frames: list[Checked | None], store: KeyframeStore, space: Space
+    item: ExperienceCreate, frames: list[Checked | None], store: KeyframeStore, space: SpaceHead
 ) -> dict[str, Any]:
     observation = item.observation.model_dump(mode="json", exclude={"keyframes"})
     if not item.observation.keyframes:
@@ -136,8 +149,20 @@ def _observation(
     return observation
 
 
+@dataclass
+class _Prepared:
+    """A request's experiences, decided in a read transaction and not yet written."""
+
+    space: SpaceHead
+    rows: list[Experience]  # the new ones, in order
+    # Per item: its answer if it replays a stored experience, else the new row it became.
+    answer: list[RecordResult | Experience]
+    resonance: bool
+    gamma: float
+
+
 def record(
-    session: Session,
+    database: Database,
     principal: Principal,
     space_name: str,
     items: Sequence[ExperienceCreate],
@@ -146,53 +171,77 @@ def record(
     store: KeyframeStore,
     frames: Frames | None = None,
 ) -> Recorded:
+    """Decide in a read transaction, then write in a short one.
+
+    Everything that takes time (the space, the retries among the batch, resonance against the
+    served rules, keyframe files) happens before the write lock is taken; the write
+    transaction only inserts the rows and counts surprises and reinforcements. A concurrent
+    writer that stored one of these client_ids first makes the insert fail; the next pass then
+    finds it and answers it as a replay.
+    """
     if len(items) > max_batch:
         raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
-    space = space_for(session, principal, space_name, Permission.EXPERIENCE_WRITE)
     checked = check_keyframes(store, items) if frames is None else frames
     for attempt in range(ATTEMPTS):
+        with database.unit_of_work(write=False) as session:
+            prepared = _prepare(session, principal, space_name, items, cache, store, checked)
+        if not prepared.rows:
+            return Recorded([_answered(a) for a in prepared.answer], 0)
         try:
-            with session.begin_nested():
-                return _record(session, space, items, cache, store, checked)
+            with database.unit_of_work(write=True) as session:
+                _write(session, prepared)
         except IntegrityError:
-            # Another writer stored one of these client_ids first; the next pass replays it.
             if attempt == ATTEMPTS - 1:
                 raise
+            continue
+        return Recorded([_answered(a) for a in prepared.answer], len(prepared.rows))
     raise AssertionError("unreachable")
 
 
-def _record(
+def _answered(answer: RecordResult | Experience) -> RecordResult:
+    return answer if isinstance(answer, RecordResult) else result(answer)
+
+
+def _prepare(
     session: Session,
-    space: Space,
+    principal: Principal,
+    space_name: str,
     items: Sequence[ExperienceCreate],
     cache: ServedCache,
     store: KeyframeStore,
     frames: Frames,
-) -> Recorded:
+) -> _Prepared:
+    space = head_for(session, principal, space_name, Permission.EXPERIENCE_WRITE)
     config = config_of(space)
-    experiences = ExperienceRepository(session)
     hashes = [content_hash(item) for item in items]
-    known = experiences.by_client_ids(space.id, {i.client_id for i in items if i.client_id})
+    stored = ExperienceRepository(session).by_client_ids(
+        space.id, {i.client_id for i in items if i.client_id}
+    )
+    # client_id -> (the body's hash, what to answer for it)
+    known: dict[str, tuple[str, RecordResult | Experience]] = {
+        client_id: (row.body_hash, result(row)) for client_id, row in stored.items()
+    }
     wanted = {rid for i in items for rid in (*i.applied_principles, *i.applied_hypotheses)}
     rules: _Rules | None = None
     rows: list[Experience] = []
-    answer: list[Experience] = []
+    answer: list[RecordResult | Experience] = []
     for index, (item, body_hash) in enumerate(zip(items, hashes, strict=True)):
         prior = known.get(item.client_id) if item.client_id else None
         if prior is not None:
-            if prior.body_hash != body_hash:
+            if prior[0] != body_hash:
                 raise Conflict(
                     f"experiences[{index}]: client_id {item.client_id!r} was first "
                     "recorded with a different body"
                 )
-            answer.append(prior)
+            answer.append(prior[1])
             continue
         if rules is None:
             rules = _Rules.load(session, space, wanted, cache)
         observed = Observed(item.action.type, item.symbolic_state, item.outcome.success)
         applied_ids = [*item.applied_principles, *item.applied_hypotheses]
         applied = [rules.by_id[i] for i in applied_ids if i in rules.by_id] if applied_ids else None
-        echo = resonance(observed, active_rules(observed, applied, rules.served))
+        pool = rules.candidates(item.action.type, item.symbolic_state)
+        echo = resonance(observed, active_rules(observed, applied, pool))
         row = Experience(
             space_id=space.id,
             client_id=item.client_id,
@@ -220,19 +269,24 @@ def _record(
         rows.append(row)
         answer.append(row)
         if item.client_id:
-            known[item.client_id] = row
-    if not rows:
-        return Recorded([result(r) for r in answer], 0)
-    experiences.add_all(rows)
-    surprises = sum(1 for r in rows if r.surprise)
+            known[item.client_id] = (body_hash, row)
+    gamma = config.decay_gamma if config.forgetting else 1.0
+    return _Prepared(space, rows, answer, config.resonance, gamma)
+
+
+def _write(session: Session, prepared: _Prepared) -> None:
+    space = prepared.space
+    ExperienceRepository(session).add_all(prepared.rows)
+    surprises = sum(1 for r in prepared.rows if r.surprise)
     if surprises:
         SpaceRepository(session).note_surprises(space.id, surprises, utcnow())
-    if config.resonance:
-        _reinforce(session, space, rows, config.decay_gamma if config.forgetting else 1.0)
-    return Recorded([result(r) for r in answer], len(rows))
+    if prepared.resonance:
+        _reinforce(session, space, prepared.rows, prepared.gamma)
 
 
-def _reinforce(session: Session, space: Space, rows: Sequence[Experience], gamma: float) -> None:
+def _reinforce(
+    session: Session, space: SpaceHead, rows: Sequence[Experience], gamma: float
+) -> None:
     """rho == 1: every active rule anticipated the outcome; its principles count as reinforced
     in the episode under way, which stops their decay for that episode."""
     reinforced = {rid for r in rows if r.rho == 1.0 for rid in r.active_rules}
@@ -251,8 +305,9 @@ def _reinforce(session: Session, space: Space, rows: Sequence[Experience], gamma
         if since < clock + 1
     ]
     if first:
+        # No rules revision bump: served snapshots catch up on importance by the clock
+        # (service.operations.served.VITALS_EPISODES).
         session.execute(update(Rule), first, execution_options={"synchronize_session": False})
-        SpaceRepository(session).touch_rules(space.id)
     session.execute(
         update(Rule)
         .where(Rule.space_id == space.id, Rule.id.in_([rid for rid, *_ in state]))

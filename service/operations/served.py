@@ -14,11 +14,12 @@ import threading
 import time
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from sqlalchemy.orm import Session
 
+from service.db.session import Committed
 from service.loop.rules import RuleView, index_key
 from service.models import Rule, Space
 from service.operations.rules import view
@@ -56,6 +57,7 @@ class Snapshot:
     # require some key to equal some value (indexed by their first such equality) and the rest.
     loose: dict[str | None, tuple[ServedRuleData, ...]]
     keyed: dict[str | None, dict[tuple[str, Slot], tuple[ServedRuleData, ...]]]
+    clock: int  # the space's episode clock when the rules' importance was read
 
     def candidates(
         self, action: str | None, state: Mapping[str, Any] | None
@@ -100,8 +102,11 @@ def _data(rule: Rule) -> ServedRuleData:
     )
 
 
-def build(rules: Sequence[Rule]) -> Snapshot:
-    data = tuple(_data(r) for r in rules)
+def build(rules: Sequence[Rule], clock: int = 0) -> Snapshot:
+    return _indexed(tuple(_data(r) for r in rules), clock)
+
+
+def _indexed(data: tuple[ServedRuleData, ...], clock: int) -> Snapshot:
     loose: dict[str | None, list[ServedRuleData]] = {}
     keyed: dict[str | None, dict[tuple[str, Slot], list[ServedRuleData]]] = {}
     for rule in data:
@@ -116,7 +121,28 @@ def build(rules: Sequence[Rule]) -> Snapshot:
         {r.id: r for r in data},
         {k: tuple(v) for k, v in loose.items()},
         {a: {k: tuple(v) for k, v in groups.items()} for a, groups in keyed.items()},
+        clock,
     )
+
+
+def _revived(snapshot: Snapshot, vitals: Mapping[str, tuple[float, int]], clock: int) -> Snapshot:
+    """The snapshot with the importance and reinforcement its rules have now."""
+    data = tuple(
+        rule
+        if vitals.get(rule.id, (rule.importance, rule.reinforced_episode))
+        == (rule.importance, rule.reinforced_episode)
+        else replace(rule, importance=vitals[rule.id][0], reinforced_episode=vitals[rule.id][1])
+        for rule in snapshot.rules
+    )
+    return _indexed(data, clock)
+
+
+# Reinforcement (an outcome every active rule anticipated) stops a principle's decay for the
+# episode under way. It happens on most recorded experiences, so it does not bump the rules
+# revision; a snapshot instead re-reads its rules' importance once the clock has moved this
+# many episodes past it: a served importance lags the stored one by at most a few episodes
+# of decay (about 2% at the default decay_gamma of 0.995).
+VITALS_EPISODES = 4
 
 
 class ServedCache:
@@ -126,29 +152,55 @@ class ServedCache:
         self._spaces = spaces
         self._entries: OrderedDict[int, tuple[int, Snapshot]] = OrderedDict()
         self._lock = threading.Lock()
+        self._building: dict[int, threading.Lock] = {}
 
-    def get(self, session: Session, space: Space | SpaceHead) -> Snapshot:
-        with self._lock:
-            entry = self._entries.get(space.id)
-            if entry is not None and entry[0] == space.rules_revision:
-                self._entries.move_to_end(space.id)
-                return entry[1]
-        snapshot = build(RuleRepository(session).served(space.id))
-        with self._lock:
-            self._entries[space.id] = (space.rules_revision, snapshot)
-            self._entries.move_to_end(space.id)
-            while len(self._entries) > self._spaces:
-                self._entries.popitem(last=False)
-        return snapshot
-
-    def peek(self, space: SpaceHead) -> Snapshot | None:
-        """The snapshot at the space's revision if this process holds it, else None."""
+    def _current(self, space: Space | SpaceHead) -> tuple[Snapshot | None, Snapshot | None]:
+        """(a snapshot good to serve, else one whose rules are current but importance old)."""
         with self._lock:
             entry = self._entries.get(space.id)
             if entry is None or entry[0] != space.rules_revision:
-                return None
+                return None, None
             self._entries.move_to_end(space.id)
-            return entry[1]
+            snapshot = entry[1]
+        if space.episodes_ended - snapshot.clock < VITALS_EPISODES:
+            return snapshot, None
+        return None, snapshot
+
+    def get(self, session: Session, space: Space | SpaceHead) -> Snapshot:
+        good, aged = self._current(space)
+        if good is not None:
+            return good
+        with self._lock:
+            building = self._building.setdefault(space.id, threading.Lock())
+        # One build per space at a time: the others wait for it rather than repeat it.
+        with building:
+            good, aged = self._current(space)
+            if good is not None:
+                return good
+            repository = RuleRepository(session)
+            snapshot = (
+                build(repository.served(space.id), space.episodes_ended)
+                if aged is None
+                else _revived(aged, repository.vitals(space.id), space.episodes_ended)
+            )
+            with self._lock:
+                self._entries[space.id] = (space.rules_revision, snapshot)
+                self._entries.move_to_end(space.id)
+                while len(self._entries) > self._spaces:
+                    self._entries.popitem(last=False)
+        return snapshot
+
+    def forget(self, committed: Committed) -> None:
+        """Called after each commit that changed some space: drop the deleted ones (a new
+        space may be given a deleted one's id)."""
+        with self._lock:
+            for space_id in committed.deleted:
+                self._entries.pop(space_id, None)
+                self._building.pop(space_id, None)
+
+    def peek(self, space: SpaceHead) -> Snapshot | None:
+        """The snapshot to serve if this process holds a current one, else None."""
+        return self._current(space)[0]
 
 
 @dataclass(frozen=True, slots=True)
@@ -192,9 +244,9 @@ class SpaceHeads:
                 self._entries.clear()
             self._entries[head.name] = (ticket.at + self._ttl, head)
 
-    def forget(self, space_ids: frozenset[int]) -> None:
-        """Called after a commit that changed these spaces."""
+    def forget(self, committed: Committed) -> None:
+        """Called after each commit that changed some space."""
         with self._lock:
             self._generation += 1
-            for name in [n for n, (_, h) in self._entries.items() if h.id in space_ids]:
+            for name in [n for n, (_, h) in self._entries.items() if h.id in committed.changed]:
                 del self._entries[name]

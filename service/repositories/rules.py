@@ -67,6 +67,16 @@ class RuleRepository:
             )
         ).all()
 
+    def vitals(self, space_id: int) -> dict[str, tuple[float, int]]:
+        """Importance and last reinforced episode of each served rule: what reinforcement
+        changes without changing the space's rules revision."""
+        rows = self.session.execute(
+            select(Rule.id, Rule.importance, Rule.reinforced_episode).where(
+                Rule.space_id == space_id, tuple_(Rule.tier, Rule.status).in_(SERVED)
+            )
+        )
+        return {str(i): (float(imp), int(ep)) for i, imp, ep in rows}
+
     def statements(self, space_id: int) -> list[str]:
         return list(self.session.scalars(select(Rule.statement).where(Rule.space_id == space_id)))
 

@@ -58,7 +58,7 @@ class SpaceRepository:
         return space
 
     def delete(self, space: Space) -> None:
-        note_changed(self.session, space.id)
+        note_changed(self.session, space.id, deleted=True)
         self.session.delete(space)
         self.session.flush()
 

@@ -13,11 +13,12 @@ from fastapi.testclient import TestClient
 from sqlalchemy import event
 
 from service.app import create_app
+from service.db.session import Committed
 from service.operations.context import INLINE_CANDIDATES
-from service.operations.served import SpaceHeads
+from service.operations.served import VITALS_EPISODES, SpaceHeads
 from service.repositories.spaces import SpaceHead
 from service.settings import Settings
-from tests.conftest import ADMIN, Api
+from tests.conftest import ADMIN, Api, experience
 
 STATE = json.dumps({"slot": 3, "blocked_by": ["red"]})
 
@@ -136,10 +137,52 @@ def test_a_row_read_across_a_commit_is_not_kept() -> None:
     heads = SpaceHeads(ttl=600)
     row = SpaceHead(id=1, name="lab", config={}, rules_revision=4, episodes_ended=0)
     ticket = heads.ticket()
-    heads.forget(frozenset({2}))  # a commit lands while the row is being read
+    heads.forget(
+        Committed(frozenset({2}), frozenset())
+    )  # a commit lands while the row is being read
     heads.keep(row, ticket)
     assert heads.fresh("lab") is None
     heads.keep(row, heads.ticket())
     assert heads.fresh("lab") == row
-    heads.forget(frozenset({1}))
+    heads.forget(Committed(frozenset({1}), frozenset()))
     assert heads.fresh("lab") is None
+
+
+def test_reinforcement_reaches_the_served_importance_within_a_few_episodes(
+    migrated: Settings,
+) -> None:
+    """Reinforcing does not change the rules revision (it happens on most experiences); the
+    served importance catches up once the clock has moved VITALS_EPISODES past the copy."""
+    with replica(migrated, space_cache_seconds=600) as (api, _):
+        api.space(decay_gamma=0.9)
+        rule = principle(api, "Blocked slots jam.", when={"key": "blocked", "op": "eq", "value": 1})
+
+        def importances() -> tuple[float, float]:
+            served = api.get("/v1/spaces/lab/context").json()["principles"][0]["importance"]
+            stored = api.get(f"/v1/spaces/lab/principles/{rule}").json()["importance"]
+            return served, stored
+
+        state = {"action_type": "insert", "blocked": 1}
+        lags = []
+        for episode in range(3 * VITALS_EPISODES):
+            if episode % 2 == 0:  # reinforced in every other episode
+                body = experience(episode, episode=str(episode), state=state)
+                assert api.post("/v1/spaces/lab/experiences", json=body).json()["rho"] == 1.0
+            api.post(f"/v1/spaces/lab/episodes/{episode}/end", json={"success": True})
+            served, stored = importances()
+            assert served <= stored + 1e-9
+            lags.append(stored / served)
+        assert max(lags) <= 0.9 ** -(VITALS_EPISODES + 1) + 1e-9
+        assert min(lags) == 1.0  # caught up at least once
+        assert max(lags) > 1.0  # and the lag is real: this test sees the cache at work
+
+
+def test_a_space_made_after_a_deleted_one_serves_its_own_rules(migrated: Settings) -> None:
+    with replica(migrated, space_cache_seconds=600) as (api, _):
+        api.space()
+        principle(api, "Rule of the first lab.")
+        assert served(api) == ["Rule of the first lab."]
+        assert api.delete("/v1/spaces/lab").status_code == 204
+        api.space()  # may be given the deleted space's id
+        principle(api, "Rule of the second lab.", when={"key": "slot", "op": "eq", "value": 3})
+        assert served(api) == ["Rule of the second lab."]
