@@ -90,8 +90,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         # Few threads: requests past them wait their turn on the event loop, which stays free
         # to answer context from memory, instead of every thread queueing for the one GIL.
         anyio.to_thread.current_default_thread_limiter().total_tokens = settings.worker_threads
-        if settings.switch_interval_ms:
-            sys.setswitchinterval(settings.switch_interval_ms / 1000)
         scheduler = (
             scheduler_module.start(consolidator, settings.scheduler_tick_seconds)
             if settings.scheduler

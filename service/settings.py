@@ -42,7 +42,6 @@ class Settings(BaseSettings):
         ge=1,
         description="Threads for database work per process (requests past them queue)",
     )
-    switch_interval_ms: float = Field(default=0, ge=0)
     log_level: str = "INFO"
 
     @property
