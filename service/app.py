@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import logging
 import sys
 from collections.abc import AsyncIterator
@@ -90,6 +91,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         # Few threads: requests past them wait their turn on the event loop, which stays free
         # to answer context from memory, instead of every thread queueing for the one GIL.
         anyio.to_thread.current_default_thread_limiter().total_tokens = settings.worker_threads
+        # What start-up made (modules, schemas, the ORM's mappers: most of the heap) lives as
+        # long as the process; frozen, a full collection no longer walks it. Under load those
+        # walks paused every thread for 90 to 140 ms.
+        gc.collect()
+        gc.freeze()
         scheduler = (
             scheduler_module.start(consolidator, settings.scheduler_tick_seconds)
             if settings.scheduler
@@ -102,6 +108,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 # A cycle cut short leaves nothing half-written: it commits once, at its end.
                 scheduler.shutdown(wait=False)
             database.dispose()
+            gc.unfreeze()  # an app started again in this process (tests) starts afresh
 
     app = FastAPI(title="PhysMem", version=__version__, description=DESCRIPTION, lifespan=lifespan)
     app.state.runtime = runtime
