@@ -12,6 +12,7 @@ import random
 import time
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlencode
 
 import httpx
 
@@ -40,31 +41,29 @@ def _principles(n: int) -> list[dict[str, Any]]:
     return rules
 
 
-async def _timed_async(
-    base_url: str, key: str, path: str, n: int, params: dict[str, Any] | None
-) -> list[float]:
+async def _timed_async(base_url: str, key: str, paths: list[str], n: int) -> list[list[float]]:
     connection = Connection(base_url, key)
-    spent = []
+    spent: list[list[float]] = [[] for _ in paths]
     try:
         for _ in range(n):
-            started = time.perf_counter()
-            status, _ = await connection.request("GET", path, params=params)
-            spent.append(time.perf_counter() - started)
-            if status != 200:
-                raise RuntimeError(f"GET {path}: {status}")
+            for path, times in zip(paths, spent, strict=True):
+                started = time.perf_counter()
+                status, _ = await connection.request("GET", path)
+                times.append(time.perf_counter() - started)
+                if status != 200:
+                    raise RuntimeError(f"GET {path}: {status}")
     finally:
         await connection.close()
     return spent
 
 
-def _timed(
-    client: httpx.Client, path: str, n: int, params: dict[str, Any] | None = None
-) -> list[float]:
-    """Sequential requests on one keep-alive connection, sent by the lean client, so that
-    the figures are the server's and not a general client's URL and header handling (which
-    costs httpx about as much as /healthz takes to answer)."""
+def _timed(client: httpx.Client, paths: list[str], n: int) -> list[list[float]]:
+    """Sequential requests on one keep-alive connection, the paths taking turns so that
+    whatever else the machine does weighs on each alike. The lean client sends prebuilt
+    request lines: the figures are the server's, not a general client's URL and header
+    handling (which costs httpx about as much as /healthz takes to answer)."""
     key = client.headers["Authorization"].removeprefix("Bearer ")
-    return asyncio.run(_timed_async(str(client.base_url), key, path, n, params))
+    return asyncio.run(_timed_async(str(client.base_url), key, paths, n))
 
 
 def measure(
@@ -94,9 +93,11 @@ def measure(
         ).raise_for_status()
     state = json.dumps({"action_type": "insert", "slot": 7, "target_blocked_by_colors": ["r"]})
     params = {"action_type": "insert", "state": state}
-    _timed(client, f"/v1/spaces/{space}/context", 50, params)  # warm the cache
-    context = _timed(client, f"/v1/spaces/{space}/context", samples, params)
-    health = _timed(client, "/healthz", samples)
+    # Memory as a cycle leaves it; the scheduler is off, so no cycle runs while timing.
+    client.post(f"/v1/spaces/{space}/consolidate").raise_for_status()
+    path = f"/v1/spaces/{space}/context?{urlencode(params)}"
+    _timed(client, [path], 50)  # warm the cache
+    context, health = _timed(client, [path, "/healthz"], samples)
     served = client.get(f"/v1/spaces/{space}/context", params=params).json()
     return {
         "principles": principles,
@@ -124,7 +125,12 @@ def main() -> None:
     args = parser.parse_args()
     rows = []
     with (
-        service(env={"PHYSMEM_SPACE_CACHE_SECONDS": args.space_cache_seconds}) as (url, key, _),
+        service(
+            env={
+                "PHYSMEM_SPACE_CACHE_SECONDS": args.space_cache_seconds,
+                "PHYSMEM_SCHEDULER": "false",
+            }
+        ) as (url, key, _),
         httpx.Client(
             base_url=url, headers={"Authorization": f"Bearer {key}"}, timeout=120
         ) as client,

@@ -126,6 +126,13 @@ def _lookup(state: State, key: str) -> tuple[bool, Any]:
     return False, None
 
 
+def number_at(state: State, key: str) -> float | None:
+    """The number that ``lt``, ``le``, ``gt`` and ``ge`` on ``key`` compare, or None when
+    the key is absent or its value is not a number (those ops are then false)."""
+    present, found = _lookup(state, key)
+    return float(found) if present and _is_number(found) else None
+
+
 def _same(left: object, right: object) -> bool:
     # True == 1 in Python; in the rule language a boolean is never a number.
     if isinstance(left, bool) or isinstance(right, bool):

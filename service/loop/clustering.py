@@ -79,8 +79,10 @@ def _labels(
     labels = np.zeros(len(vectors), dtype=np.int64)
     labels[core] = _labels(vectors[core], similarity, counts[core])
     unit = _unit(vectors)
-    names = np.unique(labels[core])
-    centres = np.stack([unit[core][labels[core] == name].mean(axis=0) for name in names])
+    names, slots = np.unique(labels[core], return_inverse=True)
+    sums = np.zeros((len(names), unit.shape[1]), dtype=np.float64)
+    np.add.at(sums, slots, unit[core])
+    centres = (sums / np.bincount(slots)[:, None]).astype(np.float32)
     best = np.empty(len(rest), dtype=np.int64)
     score = np.empty(len(rest), dtype=np.float32)
     for start in range(0, len(rest), 1024):  # bounded memory: a block of rows at a time

@@ -10,14 +10,15 @@ single one is pure. Verification then decides whether the draft holds.
 
 from __future__ import annotations
 
-import json
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from itertools import combinations
 from typing import Any
 
-from physmem_client.predicates import Matcher, compile_predicate
+import numpy as np
+from numpy.typing import NDArray
+from physmem_client.predicates import Matcher, compile_predicate, number_at
 from scipy.special import betainc
 
 from service.loop.rules import fingerprint, statement_key
@@ -60,6 +61,35 @@ class _Candidate:
         if len(self.conditions) == 1:
             return dict(self.conditions[0])
         return {"all": [dict(c) for c in self.conditions]}
+
+
+def _condition_key(condition: Mapping[str, Any]) -> tuple[str, str, str, str]:
+    """What tells two single conditions apart (True and 1 are different values here)."""
+    value = condition.get("value")
+    return (condition["key"], condition["op"], type(value).__name__, repr(value))
+
+
+_THRESHOLDS = {"lt": np.less, "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal}
+
+
+@dataclass(frozen=True)
+class _Column:
+    """One key's numbers over a population (NaN where there is none), with ids and outcomes."""
+
+    population: Sequence[Case]
+    values: NDArray[np.float64]
+    ids: NDArray[np.int64]
+    failed: NDArray[np.bool_]
+
+    @classmethod
+    def of(cls, population: Sequence[Case], key: str) -> _Column:
+        numbers = [number_at(c.state, key) for c in population]
+        return cls(
+            population,
+            np.array([np.nan if n is None else n for n in numbers], dtype=np.float64),
+            np.array([c.id for c in population], dtype=np.int64),
+            np.array([not c.success for c in population], dtype=np.bool_),
+        )
 
 
 def _is_number(value: object) -> bool:
@@ -160,8 +190,10 @@ class InductionDrafter:
 
     def __init__(self) -> None:
         self.usage = Usage()
-        self._scores: dict[tuple[int, str, str], _Candidate] = {}
+        self._scores: dict[tuple[int, str, tuple[tuple[str, str, str, str], ...]], _Candidate] = {}
         self._populations: dict[tuple[int, str], tuple[Sequence[Case], list[Case]]] = {}
+        self._columns: dict[tuple[int, str], _Column] = {}
+        self._failed: dict[int, tuple[Sequence[Case], frozenset[int]]] = {}
 
     def _population(self, everyone: Sequence[Case], action: str) -> list[Case]:
         key = (id(everyone), action)
@@ -260,7 +292,7 @@ class InductionDrafter:
         key = (
             id(population),
             population[0].action_type if population else "",
-            json.dumps(conditions, sort_keys=True, default=str),
+            tuple(_condition_key(c) for c in conditions),
         )
         known = self._scores.get(key)
         if known is not None:
@@ -269,8 +301,9 @@ class InductionDrafter:
             # A conjunction matches what every one of its conditions matches.
             parts = [self._score((c,), population).matched for c in conditions]
             ids = frozenset.intersection(*parts)
-            failed = sum(1 for c in population if c.id in ids and not c.success)
-            scored = _Candidate(conditions, ids, failed)
+            scored = _Candidate(conditions, ids, len(ids & self._failures(population)))
+        elif conditions[0]["op"] in _THRESHOLDS:
+            scored = self._threshold(conditions, population)
         else:
             test: Matcher = compile_predicate(conditions[0])
             matched = [c for c in population if test(c.state)]
@@ -281,6 +314,33 @@ class InductionDrafter:
             )
         self._scores[key] = scored
         return scored
+
+    def _failures(self, population: Sequence[Case]) -> frozenset[int]:
+        known = self._failed.get(id(population))
+        if known is None or known[0] is not population:
+            known = (population, frozenset(c.id for c in population if not c.success))
+            self._failed[id(population)] = known
+        return known[1]
+
+    def _threshold(
+        self, conditions: tuple[dict[str, Any], ...], population: Sequence[Case]
+    ) -> _Candidate:
+        """A comparison scored on the population's column of numbers for its key: clusters of
+        states with a continuous reading bring a new threshold each, and testing them one
+        state at a time was most of a cycle."""
+        condition = conditions[0]
+        found = (id(population), condition["key"])
+        column = self._columns.get(found)
+        if column is None or column.population is not population:
+            column = _Column.of(population, condition["key"])
+            self._columns[found] = column
+        with np.errstate(invalid="ignore"):  # NaN (no number) compares false, as in the rules
+            mask = _THRESHOLDS[condition["op"]](column.values, float(condition["value"]))
+        return _Candidate(
+            conditions,
+            frozenset(column.ids[mask].tolist()),
+            int(column.failed[mask].sum()),
+        )
 
     @staticmethod
     def _accepts(
