@@ -51,8 +51,14 @@ _SPECIFICITY = {
 @dataclass(frozen=True, slots=True)
 class _Candidate:
     conditions: tuple[dict[str, Any], ...]
-    matched: frozenset[int]
+    # The population's cases it matches, as a bitset over their positions: a cycle holds many
+    # thousands of candidates, and as sets of ids they took gigabytes at 20,000 experiences.
+    matched: int
     failed: int
+
+    @property
+    def n(self) -> int:
+        return self.matched.bit_count()
 
     @property
     def when(self) -> dict[str, Any]:
@@ -69,6 +75,11 @@ def _condition_key(condition: Mapping[str, Any]) -> tuple[str, str, str, str]:
     return (condition["key"], condition["op"], type(value).__name__, repr(value))
 
 
+def _packed(mask: NDArray[np.bool_]) -> int:
+    """A boolean mask as a bitset: bit i set when mask[i] is."""
+    return int.from_bytes(np.packbits(mask, bitorder="little").tobytes(), "little")
+
+
 _THRESHOLDS = {"lt": np.less, "le": np.less_equal, "gt": np.greater, "ge": np.greater_equal}
 
 
@@ -83,7 +94,8 @@ class _Column:
 
     @classmethod
     def of(cls, population: Sequence[Case], key: str) -> _Column:
-        numbers = [number_at(c.state, key) for c in population]
+        """``key`` "" gives no numbers, only the ids and outcomes."""
+        numbers = [number_at(c.state, key) if key else None for c in population]
         return cls(
             population,
             np.array([np.nan if n is None else n for n in numbers], dtype=np.float64),
@@ -193,7 +205,6 @@ class InductionDrafter:
         self._scores: dict[tuple[int, str, tuple[tuple[str, str, str, str], ...]], _Candidate] = {}
         self._populations: dict[tuple[int, str], tuple[Sequence[Case], list[Case]]] = {}
         self._columns: dict[tuple[int, str], _Column] = {}
-        self._failed: dict[int, tuple[Sequence[Case], frozenset[int]]] = {}
 
     def _population(self, everyone: Sequence[Case], action: str) -> list[Case]:
         key = (id(everyone), action)
@@ -230,10 +241,10 @@ class InductionDrafter:
         if len(population) < brief.min_support:
             return []
         outcome = {c.id: c.success for c in population}
-        member_ids = {c.id for c in members}
+        member_ids = self._bits(population, {c.id for c in members})
         total_failed = sum(1 for ok in outcome.values() if not ok)
         singles: list[_Candidate] = []
-        everything = _Candidate((), frozenset(outcome), total_failed)
+        everything = _Candidate((), (1 << len(population)) - 1, total_failed)
         # Without a condition only failure is news: an action that usually works is the default.
         if total_failed * 2 > len(outcome) and self._accepts(
             everything, outcome, total_failed, brief
@@ -252,10 +263,10 @@ class InductionDrafter:
             # Pair up the conditions that shift the outcome most against the base rate.
             base = total_failed / len(outcome)
             pool = sorted(
-                (c for c in singles if brief.min_support <= len(c.matched) < len(outcome)),
+                (c for c in singles if brief.min_support <= c.n < len(outcome)),
                 key=lambda c: min(
-                    _tail(c.failed, len(c.matched), base),
-                    _tail(len(c.matched) - c.failed, len(c.matched), 1 - base),
+                    _tail(c.failed, c.n, base),
+                    _tail(c.n - c.failed, c.n, 1 - base),
                 ),
             )[:PAIR_POOL]
             pairs = [
@@ -275,9 +286,10 @@ class InductionDrafter:
         accepted.sort(key=self._generality)
         chosen: list[_Candidate] = []
         for candidate in accepted:
-            failing = candidate.failed * 2 > len(candidate.matched)
+            failing = candidate.failed * 2 > candidate.n
             if any(
-                candidate.matched <= c.matched and failing == (c.failed * 2 > len(c.matched))
+                candidate.matched & c.matched == candidate.matched
+                and failing == (c.failed * 2 > c.n)
                 for c in chosen
             ):
                 continue  # a more specific restatement of something already chosen
@@ -299,28 +311,36 @@ class InductionDrafter:
             return known
         if len(conditions) > 1:
             # A conjunction matches what every one of its conditions matches.
-            parts = [self._score((c,), population).matched for c in conditions]
-            ids = frozenset.intersection(*parts)
-            scored = _Candidate(conditions, ids, len(ids & self._failures(population)))
+            both = -1
+            for condition in conditions:
+                both &= self._score((condition,), population).matched
+            failed = (both & self._failures(population)).bit_count()
+            scored = _Candidate(conditions, both, failed)
         elif conditions[0]["op"] in _THRESHOLDS:
             scored = self._threshold(conditions, population)
         else:
             test: Matcher = compile_predicate(conditions[0])
-            matched = [c for c in population if test(c.state)]
-            scored = _Candidate(
-                conditions,
-                frozenset(c.id for c in matched),
-                sum(1 for c in matched if not c.success),
-            )
+            mask = np.fromiter((test(c.state) for c in population), np.bool_, len(population))
+            failed = int(np.count_nonzero(mask & self._column(population, "").failed))
+            scored = _Candidate(conditions, _packed(mask), failed)
         self._scores[key] = scored
         return scored
 
-    def _failures(self, population: Sequence[Case]) -> frozenset[int]:
-        known = self._failed.get(id(population))
-        if known is None or known[0] is not population:
-            known = (population, frozenset(c.id for c in population if not c.success))
-            self._failed[id(population)] = known
-        return known[1]
+    def _failures(self, population: Sequence[Case]) -> int:
+        return _packed(self._column(population, "").failed)
+
+    def _bits(self, population: Sequence[Case], ids: set[int]) -> int:
+        column = self._column(population, "")
+        return _packed(np.isin(column.ids, np.fromiter(ids, np.int64, len(ids))))
+
+    def _column(self, population: Sequence[Case], key: str) -> _Column:
+        found = (id(population), key)
+        column = self._columns.get(found)
+        if column is None or column.population is not population:
+            # The population is kept with its column, so its id cannot be reused meanwhile.
+            column = _Column.of(population, key)
+            self._columns[found] = column
+        return column
 
     def _threshold(
         self, conditions: tuple[dict[str, Any], ...], population: Sequence[Case]
@@ -329,18 +349,10 @@ class InductionDrafter:
         states with a continuous reading bring a new threshold each, and testing them one
         state at a time was most of a cycle."""
         condition = conditions[0]
-        found = (id(population), condition["key"])
-        column = self._columns.get(found)
-        if column is None or column.population is not population:
-            column = _Column.of(population, condition["key"])
-            self._columns[found] = column
+        column = self._column(population, condition["key"])
         with np.errstate(invalid="ignore"):  # NaN (no number) compares false, as in the rules
             mask = _THRESHOLDS[condition["op"]](column.values, float(condition["value"]))
-        return _Candidate(
-            conditions,
-            frozenset(column.ids[mask].tolist()),
-            int(column.failed[mask].sum()),
-        )
+        return _Candidate(conditions, _packed(mask), int(np.count_nonzero(mask & column.failed)))
 
     @staticmethod
     def _accepts(
@@ -350,7 +362,7 @@ class InductionDrafter:
         brief: Brief,
         alpha: float = ALPHA,
     ) -> bool:
-        n = len(candidate.matched)
+        n = candidate.n
         if n < brief.min_support:
             return False
         purity = max(candidate.failed, n - candidate.failed) / n
@@ -376,13 +388,13 @@ class InductionDrafter:
     def _generality(candidate: _Candidate) -> tuple[int, int, int, str]:
         specificity = sum(_SPECIFICITY.get(c["op"], 3) for c in candidate.conditions)
         keys = ",".join(str(c["key"]) for c in candidate.conditions)
-        return (len(candidate.conditions), -len(candidate.matched), specificity, keys)
+        return (len(candidate.conditions), -candidate.n, specificity, keys)
 
     @staticmethod
     def _write(
         action: str, candidate: _Candidate, outcome: Mapping[int, bool], total_failed: int
     ) -> Draft:
-        n = len(candidate.matched)
+        n = candidate.n
         failing = candidate.failed * 2 > n
         text = " and ".join(_describe(c) for c in candidate.conditions)
         rest = len(outcome) - n
