@@ -1,17 +1,21 @@
 """One consolidation cycle at 500, 3,000 and 10,000 experiences (induction drafter).
 
     python -m bench.consolidation [--sizes 500,3000,10000] [--repeat 3] [--embedder minilm]
+                                  [--readings]
 
 In-process on a temporary SQLite database; the cycle's report splits read, decide and write.
 The drafter is `induction`, so no language-model time is in these figures (with the `openai`
 drafter a report's `llm_ms` gives the model's share separately). With `minilm` the first cycle
-embeds every distinct state and stores the vectors; later cycles reuse them.
+embeds every distinct state and stores the vectors; later cycles reuse them. With --readings
+every state also carries a continuous `reading` (a uniform number with four decimals), as a
+robot's position or progress would, so that nearly every state is distinct.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import random
 import statistics
 import sys
 from pathlib import Path
@@ -31,9 +35,10 @@ from tests.synthetic import World
 KEY = "pm_bench_" + "k" * 20
 
 
-def cycle(size: int, repeat: int, embedder: str) -> dict[str, Any]:
+def cycle(size: int, repeat: int, embedder: str, readings: bool = False) -> dict[str, Any]:
     with migrated_settings(KEY) as settings:
         world = World(seed=1)
+        rng = random.Random(7)
         with TestClient(create_app(settings)) as client:
             headers = {"Authorization": f"Bearer {KEY}"}
             client.post(
@@ -49,6 +54,10 @@ def cycle(size: int, repeat: int, embedder: str) -> dict[str, Any]:
             episode = 0
             while made < size:
                 items = world.episode(episode, steps=min(20, size - made))
+                if readings:
+                    for item in items:
+                        reading = round(rng.random(), 4)
+                        item["symbolic_state"] = {**item["symbolic_state"], "reading": reading}
                 client.post(
                     "/v1/spaces/c/experiences", headers=headers, json={"experiences": items}
                 )
@@ -63,6 +72,7 @@ def cycle(size: int, repeat: int, embedder: str) -> dict[str, Any]:
     first = runs[0]
     return {
         "embedder": embedder,
+        "readings": readings,
         "experiences": size,
         "embedded_first_cycle": first.details.get("embedded"),
         "first_cycle_ms": round(first.duration_ms, 1),
@@ -82,12 +92,16 @@ def main() -> None:
     parser.add_argument("--sizes", default="500,3000,10000")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--embedder", default="hashing", choices=["hashing", "minilm"])
+    parser.add_argument("--readings", action="store_true", help="a continuous reading per state")
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
-    rows = [cycle(int(s), args.repeat, args.embedder) for s in args.sizes.split(",")]
-    for row in rows:
-        print(json.dumps(row))
-    suffix = "" if args.embedder == "hashing" else f"-{args.embedder}"
+    rows = []
+    for size in args.sizes.split(","):
+        rows.append(cycle(int(size), args.repeat, args.embedder, args.readings))
+        print(json.dumps(rows[-1]), flush=True)
+    suffix = ("" if args.embedder == "hashing" else f"-{args.embedder}") + (
+        "-readings" if args.readings else ""
+    )
     out = Path(args.out or f"bench/results/consolidation{suffix}.json")
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=2) + "\n")
