@@ -38,29 +38,20 @@ async def get_context(
     # rest read the database on a worker thread (see service/operations/served.py).
     runtime = runtime_of(request)  # not a dependency: each costs ~30 us on this path
     served, heads = runtime.served, runtime.heads
-    answer = context.from_memory(who, space, k, action_type, q, state, served, heads)
+    question = context.Question(k, action_type, q, state)
+    answer = context.from_memory(who, space, question, served, heads)
     if answer is None:
-        answer = await run_in_threadpool(
-            _context_from_database, runtime, who, space, k, action_type, q, state
-        )
+        answer = await run_in_threadpool(_context_from_database, runtime, who, space, question)
     # Serialised once, here: the operation built and checked the model, so FastAPI's second
     # validation of the return value would only repeat that on the hottest path.
     return Response(answer.model_dump_json(), media_type="application/json")
 
 
 def _context_from_database(
-    runtime: Runtime,
-    who: Principal,
-    space: str,
-    k: int | None,
-    action_type: str | None,
-    q: str | None,
-    state: str | None,
+    runtime: Runtime, who: Principal, space: str, question: context.Question
 ) -> ContextRead:
     with runtime.database.unit_of_work(write=False) as db:
-        return context.build(
-            db, who, space, k, action_type, q, state, runtime.served, runtime.heads
-        )
+        return context.build(db, who, space, question, runtime.served, runtime.heads)
 
 
 @router.post("/consolidate", operation_id="consolidateSpace", responses=errors(403, 404, 409))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import heapq
 import json
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -97,14 +98,21 @@ def _rank(
 INLINE_CANDIDATES = 256
 
 
+@dataclass(frozen=True, slots=True)
+class Question:
+    """What a planner asks before a decision (the query string of GET .../context)."""
+
+    k: int | None = None
+    action_type: str | None = None
+    q: str | None = None
+    state: str | None = None  # the symbolic state as JSON text
+
+
 def build(
     session: Session,
     principal: Principal,
     space_name: str,
-    k: int | None,
-    action_type: str | None,
-    q: str | None,
-    state_text: str | None,
+    question: Question,
     cache: ServedCache,
     heads: SpaceHeads,
 ) -> ContextRead:
@@ -112,20 +120,15 @@ def build(
     ticket = heads.ticket()
     space = head_for(session, principal, space_name, Permission.CONTEXT_READ)
     heads.keep(space, ticket)
-    state = parse_state(state_text)
-    snapshot = cache.get(session, space)
-    return _answer(
-        space, config_of(space), snapshot.candidates(action_type, state), k, action_type, q, state
-    )
+    state = parse_state(question.state)
+    candidates = cache.get(session, space).candidates(question.action_type, state)
+    return _answer(space, config_of(space), candidates, question, state)
 
 
 def from_memory(
     principal: Principal,
     space_name: str,
-    k: int | None,
-    action_type: str | None,
-    q: str | None,
-    state_text: str | None,
+    question: Question,
     cache: ServedCache,
     heads: SpaceHeads,
 ) -> ContextRead | None:
@@ -137,24 +140,23 @@ def from_memory(
     if space is None or snapshot is None:
         return None
     config = config_of(space)
-    if q and config.embedder != "hashing":
+    if question.q and config.embedder != "hashing":
         return None
-    state = parse_state(state_text)
-    candidates = snapshot.candidates(action_type, state)
+    state = parse_state(question.state)
+    candidates = snapshot.candidates(question.action_type, state)
     if len(candidates) > INLINE_CANDIDATES:
         return None
-    return _answer(space, config, candidates, k, action_type, q, state)
+    return _answer(space, config, candidates, question, state)
 
 
 def _answer(
     space: SpaceHead,
     config: SpaceConfig,
     candidates: Sequence[ServedRuleData],
-    k: int | None,
-    action_type: str | None,
-    q: str | None,
+    question: Question,
     state: Mapping[str, Any] | None,
 ) -> ContextRead:
+    action_type, q, k = question.action_type, question.q, question.k
     principles: list[ServedRuleData] = []
     hypotheses: list[ServedRuleData] = []
     for rule in candidates:
