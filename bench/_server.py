@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import socket
 import subprocess
@@ -111,3 +112,10 @@ def migrated_settings(key: str) -> Iterator[Any]:
         upgrade(engine)
         engine.dispose()
         yield settings
+
+
+def save_results(out: str | Path, result: Any) -> None:
+    """Write a benchmark's figures as JSON under bench/results/ (or wherever ``out`` says)."""
+    path = Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(result, indent=2) + "\n")

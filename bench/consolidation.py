@@ -23,7 +23,7 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 
-from bench._server import migrated_settings
+from bench._server import migrated_settings, save_results
 from service.app import create_app
 from service.db.engine import build_engine
 from service.db.session import Database
@@ -103,8 +103,7 @@ def main() -> None:
         "-readings" if args.readings else ""
     )
     out = Path(args.out or f"bench/results/consolidation{suffix}.json")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(rows, indent=2) + "\n")
+    save_results(out, rows)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ from urllib.parse import urlencode
 import httpx
 
 from bench._http import Connection
-from bench._server import percentile, service
+from bench._server import percentile, save_results, service
 
 
 def _principles(n: int) -> list[dict[str, Any]]:
@@ -140,8 +140,7 @@ def main() -> None:
                 row = measure(client, principles, experiences, args.samples)
                 rows.append(row)
                 print(json.dumps(row))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(rows, indent=2) + "\n")
+    save_results(Path(args.out), rows)
 
 
 if __name__ == "__main__":

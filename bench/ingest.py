@@ -13,7 +13,7 @@ from typing import Any
 
 import httpx
 
-from bench._server import service
+from bench._server import save_results, service
 
 
 def _items(prefix: str, n: int) -> list[dict[str, Any]]:
@@ -78,10 +78,8 @@ def main() -> None:
     }
     print(json.dumps(result))
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     previous = json.loads(out.read_text()) if out.exists() else []
-    previous = [r for r in previous if r["database"] != result["database"]] + [result]
-    out.write_text(json.dumps(previous, indent=2) + "\n")
+    save_results(out, [r for r in previous if r["database"] != result["database"]] + [result])
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 
-from bench._server import migrated_settings
+from bench._server import migrated_settings, save_results
 from service.app import create_app
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -76,8 +76,7 @@ def main() -> None:
         }
         rows.append(row)
         print(json.dumps({k: v for k, v in row.items() if k != "runs"}))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(rows, indent=2) + "\n")
+    save_results(Path(args.out), rows)
 
 
 if __name__ == "__main__":

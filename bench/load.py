@@ -20,7 +20,7 @@ from typing import Any
 import httpx
 
 from bench._http import Connection
-from bench._server import percentile, service
+from bench._server import percentile, save_results, service
 
 EPISODE_STEPS = 20
 
@@ -238,8 +238,7 @@ def main() -> None:
         "postgresql" if (args.database_url or "").startswith("postgres") else "sqlite"
     )
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    save_results(out, result)
     print(
         f"{result['requests']} requests in {result['seconds']} s "
         f"({result['throughput_rps']}/s), {result['errors']} errors"

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import httpx
 
-from bench._server import rss_mb, service
+from bench._server import rss_mb, save_results, service
 from bench.ingest import _items
 
 
@@ -57,8 +57,7 @@ def main() -> None:
     print(json.dumps(result))
     suffix = "" if args.embedder == "hashing" else f"-{args.embedder}"
     out = Path(args.out or f"bench/results/memory{suffix}.json")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    save_results(out, result)
 
 
 if __name__ == "__main__":

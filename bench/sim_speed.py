@@ -13,6 +13,7 @@ import argparse
 import json
 from pathlib import Path
 
+from bench._server import save_results
 from sim_harness.local_service import local_service
 from sim_harness.runner import Cell, run_cell
 
@@ -40,8 +41,7 @@ def main() -> None:
             }
             rows.append(row)
             print(json.dumps(row))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(rows, indent=2) + "\n")
+    save_results(Path(args.out), rows)
 
 
 if __name__ == "__main__":

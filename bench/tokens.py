@@ -15,7 +15,7 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 
-from bench._server import migrated_settings
+from bench._server import migrated_settings, save_results
 from service.app import create_app
 
 KEY = "pm_bench_" + "k" * 20
@@ -75,8 +75,7 @@ def main() -> None:
                     }
                 )
                 print(json.dumps(rows[-1]))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(rows, indent=2) + "\n")
+    save_results(Path(args.out), rows)
 
 
 if __name__ == "__main__":

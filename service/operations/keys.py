@@ -147,18 +147,15 @@ class Authenticator:
         return self._checked(hit, wanted)
 
     def __call__(self, secret: str | None) -> Principal:
-        if not secret:
-            raise Unauthenticated("missing bearer key")
-        wanted = digest(secret)
-        now = time.monotonic()
+        found = self.cached(secret)
+        if found is not None:
+            return found
+        wanted = digest(secret or "")
+        hit = _Cached(wanted, self._lookup(wanted), time.monotonic() + self._ttl)
         with self._lock:
-            hit = self._cache.get(wanted)
-        if hit is None or hit.until < now:
-            hit = _Cached(wanted, self._lookup(wanted), now + self._ttl)
-            with self._lock:
-                if len(self._cache) >= self._size:
-                    self._cache.clear()
-                self._cache[wanted] = hit
+            if len(self._cache) >= self._size:
+                self._cache.clear()
+            self._cache[wanted] = hit
         return self._checked(hit, wanted)
 
     @staticmethod

@@ -127,14 +127,14 @@ def _indexed(data: tuple[ServedRuleData, ...], clock: int) -> Snapshot:
 
 def _revived(snapshot: Snapshot, vitals: Mapping[str, tuple[float, int]], clock: int) -> Snapshot:
     """The snapshot with the importance and reinforcement its rules have now."""
-    data = tuple(
-        rule
-        if vitals.get(rule.id, (rule.importance, rule.reinforced_episode))
-        == (rule.importance, rule.reinforced_episode)
-        else replace(rule, importance=vitals[rule.id][0], reinforced_episode=vitals[rule.id][1])
-        for rule in snapshot.rules
-    )
-    return _indexed(data, clock)
+
+    def current(rule: ServedRuleData) -> ServedRuleData:
+        importance, episode = vitals.get(rule.id, (rule.importance, rule.reinforced_episode))
+        if (importance, episode) == (rule.importance, rule.reinforced_episode):
+            return rule
+        return replace(rule, importance=importance, reinforced_episode=episode)
+
+    return _indexed(tuple(current(rule) for rule in snapshot.rules), clock)
 
 
 # Reinforcement (an outcome every active rule anticipated) stops a principle's decay for the
