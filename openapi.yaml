@@ -2245,6 +2245,12 @@ components:
             $ref: '#/components/schemas/ServedRule'
           type: array
           title: Hypotheses
+        probes:
+          items:
+            $ref: '#/components/schemas/Probe'
+          type: array
+          title: Probes
+          description: Usually empty; at most a small share of reads
         prompt_block:
           type: string
           title: Prompt Block
@@ -2425,6 +2431,27 @@ components:
           type: array
           maxItems: 100
           title: Applied Hypotheses
+        caused_by:
+          items:
+            type: string
+            maxLength: 200
+            minLength: 1
+            pattern: ^[\x21-\x7e]+$
+            examples:
+            - robot7-ep12-s3
+          type: array
+          maxItems: 50
+          title: Caused By
+          description: client_ids of earlier experiences of this episode (stored, or earlier in the same
+            request) whose action this outcome is blamed on
+        probe_of:
+          anyOf:
+          - type: string
+            maxLength: 32
+            minLength: 1
+          - type: 'null'
+          title: Probe Of
+          description: The rule whose probe this experience took (GET .../context answers them)
       additionalProperties: false
       type: object
       required:
@@ -2478,6 +2505,27 @@ components:
             type: string
           type: array
           title: Applied Hypotheses
+        caused_by:
+          items:
+            type: integer
+          type: array
+          title: Caused By
+          description: ids of the experiences this one is blamed on
+        consequences:
+          items:
+            type: integer
+          type: array
+          title: Consequences
+          description: ids of the experiences that blame this one
+        eventual_success:
+          type: boolean
+          title: Eventual Success
+          description: False once it, or an experience it caused (down a chain), failed
+        probe_of:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Probe Of
         rho:
           type: number
           title: Rho
@@ -2509,12 +2557,45 @@ components:
       - observation
       - applied_principles
       - applied_hypotheses
+      - caused_by
+      - consequences
+      - eventual_success
+      - probe_of
       - rho
       - surprise
       - folded
       - folded_into
       - created_at
       title: ExperienceRead
+    Hindsight:
+      properties:
+        blame_key:
+          type: string
+          maxLength: 100
+          minLength: 1
+          title: Blame Key
+          examples:
+          - target_blocked_by_colors
+        object_key:
+          type: string
+          maxLength: 100
+          minLength: 1
+          title: Object Key
+          examples:
+          - color
+      additionalProperties: false
+      type: object
+      required:
+      - blame_key
+      - object_key
+      title: Hindsight
+      description: 'How the service links a failure to the earlier action it is blamed on (DESIGN 3b):
+
+        a failed experience whose ``symbolic_state[blame_key]`` names objects is caused by the
+
+        latest earlier successful experience of its episode whose ``symbolic_state[object_key]``
+
+        (or ``action.args[object_key]``) is one of them.'
     ImportResult:
       properties:
         principles:
@@ -2938,6 +3019,30 @@ components:
       - items
       - next_cursor
       title: Page[SpaceRead]
+    Probe:
+      properties:
+        rule_id:
+          type: string
+          title: Rule Id
+        action_type:
+          type: string
+          title: Action Type
+        statement:
+          type: string
+          title: Statement
+        reason:
+          type: string
+          title: Reason
+      type: object
+      required:
+      - rule_id
+      - action_type
+      - statement
+      - reason
+      title: Probe
+      description: 'A principle to test once on purpose: take ``action_type`` here although it says
+
+        otherwise, and report the experience with ``probe_of``.'
     RecordBatchResult:
       properties:
         items:
@@ -3634,6 +3739,35 @@ components:
           - type: 'null'
           title: Draft Accuracy
           description: Purity a draft needs; default promote_accuracy
+        promotion_test:
+          type: string
+          enum:
+          - bayes
+          - wilson
+          title: Promotion Test
+          description: 'bayes: the condition must change the outcome (promote_bayes_factor) and confidence,
+            the measured reliability, clear promote_accuracy; wilson: the old gate, the paper''s confidence
+            update and a Wilson bound at promote_evidence_z'
+          default: bayes
+        promote_bayes_factor:
+          type: number
+          maximum: 1000000.0
+          minimum: 1.0
+          title: Promote Bayes Factor
+          default: 20.0
+        refute_belief:
+          type: number
+          exclusiveMaximum: 1.0
+          minimum: 0.0
+          title: Refute Belief
+          default: 0.05
+        reliability_memory:
+          type: integer
+          maximum: 100000.0
+          minimum: 2.0
+          title: Reliability Memory
+          description: Observations a rule's reliability spans
+          default: 50
         promote_evidence_z:
           type: number
           maximum: 5.0
@@ -3696,6 +3830,25 @@ components:
           minimum: 1.0
           title: Hypothesis Ttl Episodes
           default: 100
+        hindsight:
+          anyOf:
+          - $ref: '#/components/schemas/Hindsight'
+          - type: 'null'
+        probes:
+          type: boolean
+          title: Probes
+          default: true
+        probe_after_episodes:
+          type: integer
+          minimum: 1.0
+          title: Probe After Episodes
+          default: 10
+        probe_share:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Probe Share
+          default: 0.05
         resonance:
           type: boolean
           title: Resonance
@@ -3815,6 +3968,35 @@ components:
             minimum: 0.5
           - type: 'null'
           title: Draft Accuracy
+        promotion_test:
+          anyOf:
+          - type: string
+            enum:
+            - bayes
+            - wilson
+          - type: 'null'
+          title: Promotion Test
+        promote_bayes_factor:
+          anyOf:
+          - type: number
+            maximum: 1000000.0
+            minimum: 1.0
+          - type: 'null'
+          title: Promote Bayes Factor
+        refute_belief:
+          anyOf:
+          - type: number
+            exclusiveMaximum: 1.0
+            minimum: 0.0
+          - type: 'null'
+          title: Refute Belief
+        reliability_memory:
+          anyOf:
+          - type: integer
+            maximum: 100000.0
+            minimum: 2.0
+          - type: 'null'
+          title: Reliability Memory
         promote_evidence_z:
           anyOf:
           - type: number
@@ -3888,6 +4070,28 @@ components:
             minimum: 1.0
           - type: 'null'
           title: Hypothesis Ttl Episodes
+        hindsight:
+          anyOf:
+          - $ref: '#/components/schemas/Hindsight'
+          - type: 'null'
+        probes:
+          anyOf:
+          - type: boolean
+          - type: 'null'
+          title: Probes
+        probe_after_episodes:
+          anyOf:
+          - type: integer
+            minimum: 1.0
+          - type: 'null'
+          title: Probe After Episodes
+        probe_share:
+          anyOf:
+          - type: number
+            maximum: 1.0
+            minimum: 0.0
+          - type: 'null'
+          title: Probe Share
         resonance:
           anyOf:
           - type: boolean
@@ -4100,6 +4304,18 @@ components:
         principles_pinned:
           type: integer
           title: Principles Pinned
+        consequences:
+          type: integer
+          title: Consequences
+          description: Links from an outcome to the action it blames
+        consequences_inferred:
+          type: integer
+          title: Consequences Inferred
+          description: Of those, linked by the space's hindsight
+        probes_taken:
+          type: integer
+          title: Probes Taken
+          description: Experiences reported as a probe of a rule
       type: object
       required:
       - experiences
@@ -4110,6 +4326,9 @@ components:
       - principles_active
       - principles_retired
       - principles_pinned
+      - consequences
+      - consequences_inferred
+      - probes_taken
       title: TierCounts
     Transfer:
       properties:

@@ -45,6 +45,10 @@ class Experience(_Request):
     observation: dict[str, Any] = Field(default_factory=dict)
     applied_principles: list[str] = Field(default_factory=list)
     applied_hypotheses: list[str] = Field(default_factory=list)
+    # client_ids of earlier experiences of this episode whose action this outcome is blamed on.
+    caused_by: list[str] = Field(default_factory=list)
+    # The rule whose probe (Context.probes) this experience took.
+    probe_of: str | None = None
 
 
 class RecordResult(_Response):
@@ -67,6 +71,10 @@ class StoredExperience(_Response):
     observation: dict[str, Any]
     applied_principles: list[str]
     applied_hypotheses: list[str]
+    caused_by: list[int] = Field(default_factory=list)
+    consequences: list[int] = Field(default_factory=list)
+    eventual_success: bool = True
+    probe_of: str | None = None
     rho: float
     surprise: bool
     folded: bool
@@ -187,9 +195,20 @@ class ServedRule(_Response):
     score: float
 
 
+class Probe(_Response):
+    """A principle to test once: take ``action_type`` here although it says otherwise, and
+    report the experience with ``probe_of=rule_id``."""
+
+    rule_id: str
+    action_type: str
+    statement: str
+    reason: str
+
+
 class Context(_Response):
     principles: list[ServedRule]
     hypotheses: list[ServedRule]
+    probes: list[Probe] = Field(default_factory=list)
     prompt_block: str
     token_estimate: int
 

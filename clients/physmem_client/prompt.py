@@ -7,7 +7,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from physmem_client.models import Context, ServedRule
+from physmem_client.models import Context, Probe, ServedRule
 
 SECTIONS = (
     "Task",
@@ -49,11 +49,23 @@ def _principles(rules: Sequence[ServedRule]) -> str:
     return "Verified by earlier attempts; apply them.\n" + "\n".join(lines)
 
 
-def _hypotheses(rules: Sequence[ServedRule]) -> str:
-    if not rules:
-        return "No hypotheses under test."
-    lines = [f"{n}. [TESTING] {r.statement}" for n, r in enumerate(rules, 1)]
-    return "Not yet verified; weigh them, and your choice helps test them.\n" + "\n".join(lines)
+def _hypotheses(rules: Sequence[ServedRule], probes: Sequence[Probe] = ()) -> str:
+    parts = []
+    if rules:
+        lines = [f"{n}. [TESTING] {r.statement}" for n, r in enumerate(rules, 1)]
+        parts.append(
+            "Not yet verified; weigh them, and your choice helps test them.\n" + "\n".join(lines)
+        )
+    else:
+        parts.append("No hypotheses under test.")
+    if probes:
+        lines = [
+            f"{n}. Take {p.action_type} once here, though memory says: {p.statement} "
+            f"({p.reason})."
+            for n, p in enumerate(probes, 1)
+        ]
+        parts.append("Test once (to check it still holds):\n" + "\n".join(lines))
+    return "\n\n".join(parts)
 
 
 def _state(state: str | Mapping[str, Any]) -> str:
@@ -99,7 +111,10 @@ def compose(
         ("Current state", _state(state)),
         ("Repeated-action warning", warning),
         ("Long-term memory", _principles(context.principles if context else [])),
-        ("Working memory", _hypotheses(context.hypotheses if context else [])),
+        (
+            "Working memory",
+            _hypotheses(context.hypotheses, context.probes) if context else _hypotheses([]),
+        ),
         ("Action request", request),
     )
     return PlannerPrompt(sections)

@@ -5,7 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Path, Query, Response, status
 
 from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
-from service.operations import episodes, experiences
+from service.operations import episodes, experiences, recording
 from service.repositories.experiences import ExperienceFilter
 from service.schemas.common import Page
 from service.schemas.episode import EpisodeEnd, EpisodeEndResult
@@ -45,9 +45,9 @@ def record_experiences(
     batch = isinstance(body, ExperienceBatch)
     items = body.experiences if isinstance(body, ExperienceBatch) else [body]
     # Images are decoded before the write transaction opens, so no lock waits on Pillow.
-    frames = experiences.check_keyframes(state.keyframes, items)
+    frames = recording.check_keyframes(state.keyframes, items)
     # The operation runs its own two transactions: it decides before it takes the write lock.
-    recorded = experiences.record(
+    recorded = recording.record(
         state.database,
         who,
         space,

@@ -7,14 +7,22 @@ database, so every rule of the loop can be tested with a handful of values.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from bisect import bisect_right
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from service.loop.attribution import Record, attribute
+from service.loop.attribution import (
+    RELIABILITY_MEMORY,
+    Record,
+    Rejudged,
+    Round,
+    attribute,
+    rejudged,
+)
 from service.loop.clustering import cluster
 from service.loop.rules import Observed, RuleView, consistent, fingerprint, index_key
 from service.loop.verification import (
@@ -24,7 +32,7 @@ from service.loop.verification import (
     judge_hypothesis,
     judge_principle,
 )
-from service.reflection.base import Brief, Case, Draft, DraftFailed
+from service.reflection.base import Brief, Case, Draft, DraftFailed, Known
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,27 +44,40 @@ class CycleSettings:
     draft_accuracy: float | None = None  # None: drafts need the purity promotion needs
     initial_confidence: float = 0.5
     hypothesis_ttl_episodes: int = 100
+    reliability_memory: int = RELIABILITY_MEMORY
     resonance: bool = True
     verification: bool = True
     folding: bool = True
     episodic: bool = True
 
+    @property
+    def paper_update(self) -> bool:
+        return self.thresholds.test == "wilson"
+
 
 @dataclass(frozen=True, slots=True)
 class Held:
-    """A rule as the cycle sees it."""
+    """A rule as the cycle sees it. It has been judged on the experiences with ids in
+    (attributed_from, attributed_through]."""
 
     view: RuleView
     record: Record
     attributed_through: int
     pinned: bool
     created_episode: int
+    attributed_from: int = 0
 
 
 @dataclass(frozen=True, slots=True)
 class Stored:
+    """An experience as the cycle sees it; ``case.success`` is its eventual outcome.
+    ``rejudge``: it was a success when earlier cycles judged it, and a consequence has since
+    failed."""
+
     case: Case
     surprise: bool
+    rejudge: bool = False
+    episode: int = 0  # the space's episode clock when it was recorded
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,6 +87,7 @@ class Judged:
     attributed_through: int
     verdict: Verdict
     fold: tuple[int, ...] = ()
+    tried_episode: int | None = None  # when its action was last taken in its condition
 
 
 Embed = Callable[[Sequence[Case]], NDArray[np.float32]]
@@ -74,7 +96,8 @@ DraftFn = Callable[[Brief], list[Draft]]
 
 class _Index:
     """New experiences by action type and by (key, value), so each rule only looks at those
-    that could match it."""
+    that could match it; per action also the ids in order with a running count of failures,
+    for what a rule's action did outside its condition."""
 
     def __init__(self, experiences: Sequence[Stored]) -> None:
         self.experiences = experiences
@@ -86,6 +109,21 @@ class _Index:
                 indexed = index_key(value)
                 if indexed is not None:
                     self.by_value.setdefault((key, indexed), set()).add(n)
+        self._position = {s.case.id: n for n, s in enumerate(experiences)}
+        self._ids: dict[str | None, list[int]] = {}
+        self._failed: dict[str | None, list[int]] = {}
+        groups: dict[str | None, list[int]] = {None: list(range(len(experiences)))}
+        groups.update(self.by_action)
+        for action, positions in groups.items():
+            ordered = sorted(positions, key=lambda n: experiences[n].case.id)
+            self._ids[action] = [experiences[n].case.id for n in ordered]
+            running = [0]
+            for n in ordered:
+                running.append(running[-1] + (not experiences[n].case.success))
+            self._failed[action] = running
+
+    def case(self, experience_id: int) -> Case:
+        return self.experiences[self._position[experience_id]].case
 
     def candidates(self, rule: RuleView) -> list[int]:
         if rule.actions:
@@ -99,26 +137,119 @@ class _Index:
                 break
         return sorted(pool)
 
+    def after(self, rule: RuleView, through: int) -> tuple[int, int]:
+        """(attempts, failures) of the rule's actions among experiences newer than
+        ``through``."""
+        attempts = failures = 0
+        for action in rule.actions or (None,):
+            ids = self._ids.get(action, [])
+            start = bisect_right(ids, through)
+            attempts += len(ids) - start
+            running = self._failed.get(action, [0])
+            failures += running[-1] - running[start]
+        return attempts, failures
+
+
+def _predicted(rule: RuleView) -> str | None:
+    """The one outcome a rule predicts wherever it speaks (None for COMPARE rules)."""
+    return None if rule.arms else rule.expect
+
+
+def _verdicts(rule: Held, index: _Index) -> list[tuple[int, bool]]:
+    """(id, consistent) for the new experiences the rule predicts something about."""
+    verdicts: list[tuple[int, bool]] = []
+    for n in index.candidates(rule.view):
+        case = index.experiences[n].case
+        if case.id <= rule.attributed_through:
+            continue
+        ok = consistent(rule.view, Observed(case.action_type, case.state, case.success))
+        if ok is not None:
+            verdicts.append((case.id, ok))
+    verdicts.sort()
+    return verdicts
+
+
+def _round(
+    rule: Held,
+    index: _Index,
+    verdicts: list[tuple[int, bool]],
+    explained: Mapping[str, Sequence[Case]],
+) -> Round:
+    """A rule's verdicts, and its action's outcomes outside its condition: the base rate it is
+    tested against. Outcomes another principle already predicts there are left out of the base
+    (explained away): "insert fails while lying" is measured against inserts that are neither
+    lying nor failing for a reason already known, such as a blocked slot."""
+    predicted = _predicted(rule.view)
+    if predicted is None:
+        return Round(verdicts)
+    cases = {case.id: case for case in (index.case(eid) for eid, _ in verdicts)}
+    attempts, failures = index.after(rule.view, rule.attributed_through)
+    attempts -= len(verdicts)
+    failures -= sum(1 for case in cases.values() if not case.success)
+    for case in explained.get(predicted, ()):
+        if case.id <= rule.attributed_through or case.id in cases:
+            continue
+        if rule.view.actions and case.action_type not in rule.view.actions:
+            continue
+        attempts -= 1
+        failures -= not case.success
+    if predicted == "failure":
+        return Round(verdicts, (failures, attempts - failures))
+    return Round(verdicts, (attempts - failures, failures))
+
+
+def _explained(
+    held: Sequence[Held], verdicts: Mapping[str, list[tuple[int, bool]]], index: _Index
+) -> dict[str, list[Case]]:
+    """The new experiences some principle predicts each outcome for."""
+    found: dict[str, dict[int, Case]] = {"failure": {}, "success": {}}
+    for rule in held:
+        predicted = _predicted(rule.view)
+        if rule.view.tier != "principle" or predicted is None:
+            continue
+        for eid, _ in verdicts[rule.view.id]:
+            found[predicted][eid] = index.case(eid)
+    return {outcome: list(cases.values()) for outcome, cases in found.items()}
+
+
+def _rejudged(rule: Held, flipped: Sequence[Case]) -> list[Rejudged]:
+    """What changes for a rule that was judged on experiences that have since turned out to
+    fail: each was a success when the rule saw it."""
+    changes: list[Rejudged] = []
+    predicted = _predicted(rule.view)
+    for case in flipped:
+        if not (rule.attributed_from < case.id <= rule.attributed_through):
+            continue
+        if rule.view.actions and case.action_type not in rule.view.actions:
+            continue
+        before = consistent(rule.view, Observed(case.action_type, case.state, True))
+        if before is not None:
+            changes.append(Rejudged(case.id, True, before, not before))
+        elif predicted is not None:
+            changes.append(Rejudged(case.id, False, predicted == "success", predicted == "failure"))
+    return changes
+
 
 def judge(
     held: Sequence[Held], experiences: Sequence[Stored], episode: int, settings: CycleSettings
 ) -> list[Judged]:
-    """Attribute every new matching experience to each rule, then decide its tier."""
+    """Attribute every new matching experience to each rule (on eventual outcomes, taking
+    back what consequences have overturned since), then decide its tier."""
     t = settings.thresholds
     judged: list[Judged] = []
     newest = max((s.case.id for s in experiences), default=0)
     index = _Index(experiences)
+    flipped = [s.case for s in experiences if s.rejudge]
+    episodes = {s.case.id: s.episode for s in experiences}
+    verdicts = {rule.view.id: _verdicts(rule, index) for rule in held}
+    explained = _explained(held, verdicts, index)
     for rule in held:
-        verdicts: list[tuple[int, bool]] = []
-        for n in index.candidates(rule.view):
-            stored = experiences[n]
-            if stored.case.id <= rule.attributed_through:
-                continue
-            observed = Observed(stored.case.action_type, stored.case.state, stored.case.success)
-            ok = consistent(rule.view, observed)
-            if ok is not None:
-                verdicts.append((stored.case.id, ok))
-        record = attribute(rule.record, verdicts, t.demote_window)
+        new = _round(rule, index, verdicts[rule.view.id], explained)
+        changes = _rejudged(rule, flipped) if flipped else []
+        record = rejudged(rule.record, changes, settings.paper_update)
+        record = attribute(
+            record, new, t.demote_window, settings.reliability_memory, settings.paper_update
+        )
         through = max(rule.attributed_through, newest)
         verdict = Verdict.KEEP
         if rule.view.tier == "hypothesis":
@@ -133,13 +264,18 @@ def judge(
             record = demoted(record, t, settings.initial_confidence)
         fold: tuple[int, ...] = ()
         if settings.folding:
-            agreeing = tuple(eid for eid, ok in verdicts if ok)
+            agreeing = tuple(eid for eid, ok in new.verdicts if ok)
             if verdict is Verdict.PROMOTE:
                 fold = tuple(dict.fromkeys((*record.evidence, *agreeing)))
             elif rule.view.tier == "principle" and verdict is Verdict.KEEP:
                 fold = agreeing
-        if verdicts or verdict is not Verdict.KEEP or through != rule.attributed_through:
-            judged.append(Judged(rule.view.id, record, through, verdict, fold))
+        tried = max((episodes[eid] for eid, _ in new.verdicts), default=None)
+        if (
+            record != rule.record
+            or verdict is not Verdict.KEEP
+            or through != rule.attributed_through
+        ):
+            judged.append(Judged(rule.view.id, record, through, verdict, fold, tried))
     return judged
 
 
@@ -155,6 +291,12 @@ class Drafting:
     retry_after: int | None = None
 
 
+def _draft_support(settings: CycleSettings) -> int:
+    """A draft needs only a cluster's worth of matching attempts (two by default): it is a
+    guess, and only what comes after it counts toward its promotion."""
+    return min(settings.thresholds.promote_support, max(2, settings.cluster_min_size))
+
+
 def draft(
     experiences: Sequence[Stored],
     fresh_after: int,
@@ -165,6 +307,7 @@ def draft(
     fingerprints: frozenset[str],
     settings: CycleSettings,
     folded: set[int],
+    known: Sequence[Known] = (),
 ) -> Drafting:
     """Cluster the unexplained experiences and draft from the clusters with news in them.
 
@@ -210,8 +353,9 @@ def draft(
             existing_statements=known_statements,
             existing_fingerprints=frozenset(known_prints),
             limit=settings.hypotheses_per_cluster,
-            min_support=settings.thresholds.promote_support,
+            min_support=_draft_support(settings),
             min_purity=settings.draft_accuracy or settings.thresholds.promote_accuracy,
+            known=known,
         )
         try:
             made_here = make(brief)

@@ -40,7 +40,16 @@ class Line:
     confidence: float
 
 
-def prompt_block(principles: Sequence[Line], hypotheses: Sequence[Line]) -> str:
+@dataclass(frozen=True, slots=True)
+class ProbeLine:
+    action_type: str
+    statement: str
+    reason: str
+
+
+def prompt_block(
+    principles: Sequence[Line], hypotheses: Sequence[Line], probes: Sequence[ProbeLine] = ()
+) -> str:
     """The memory section of the planner's prompt; empty when memory has nothing to say."""
     parts: list[str] = []
     if principles:
@@ -52,6 +61,13 @@ def prompt_block(principles: Sequence[Line], hypotheses: Sequence[Line]) -> str:
     if hypotheses:
         rows = [f"{n}. [TESTING] {h.statement}" for n, h in enumerate(hypotheses, 1)]
         parts.append("## Hypotheses (Consider but verify)\n\n" + "\n".join(rows))
+    if probes:
+        rows = [
+            f"{n}. Take {p.action_type} once here, though memory says: {p.statement} "
+            f"({p.reason}); report it as a probe."
+            for n, p in enumerate(probes, 1)
+        ]
+        parts.append("## Test once (to check it still holds)\n\n" + "\n".join(rows))
     return "\n\n".join(parts) + ("\n" if parts else "")
 
 

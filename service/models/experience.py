@@ -19,6 +19,7 @@ class Experience(Base):
         Index("ix_experiences_space_action", "space_id", "action_type"),
         Index("ix_experiences_space_success", "space_id", "success"),
         Index("ix_experiences_space_folded", "space_id", "folded"),
+        Index("ix_experiences_space_rejudge", "space_id", "rejudge"),
     )
 
     id: Mapped[int] = mapped_column(primary_key=True)
@@ -32,6 +33,12 @@ class Experience(Base):
     action_type: Mapped[str] = mapped_column(String(100))
     action: Mapped[dict[str, Any]]
     success: Mapped[bool] = mapped_column(Boolean)
+    # False once it or an experience it caused (directly or down a chain) has failed.
+    eventual_success: Mapped[bool] = mapped_column(Boolean)
+    # Set when a consequence turned a success that a cycle may have judged into a failure;
+    # the next cycle takes back what it concluded and clears it.
+    rejudge: Mapped[bool] = mapped_column(Boolean, default=False)
+    probe_of: Mapped[str | None] = mapped_column(String(32))
     reward: Mapped[float | None] = mapped_column(Float)
     fail_tag: Mapped[str | None] = mapped_column(String(100))
     error_code: Mapped[int | None] = mapped_column(Integer)
@@ -48,3 +55,21 @@ class Experience(Base):
     folded_into: Mapped[str | None] = mapped_column(String(32))
     embedding: Mapped[bytes | None] = mapped_column(LargeBinary)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class Consequence(Base):
+    """A link from an experience to an earlier one of the same episode whose action its
+    outcome is blamed on: reported by the client (``caused_by``) or inferred by the service
+    (the space's ``hindsight`` option)."""
+
+    __tablename__ = "consequences"
+    __table_args__ = (
+        Index("uq_consequences_cause_effect", "cause_id", "effect_id", unique=True),
+        Index("ix_consequences_effect", "effect_id"),
+    )
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    space_id: Mapped[int] = mapped_column(ForeignKey("spaces.id", ondelete="CASCADE"), index=True)
+    cause_id: Mapped[int] = mapped_column(ForeignKey("experiences.id", ondelete="CASCADE"))
+    effect_id: Mapped[int] = mapped_column(ForeignKey("experiences.id", ondelete="CASCADE"))
+    inferred: Mapped[bool] = mapped_column(Boolean, default=False)

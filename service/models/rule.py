@@ -41,12 +41,25 @@ class Rule(Base):
     importance: Mapped[float] = mapped_column(Float, default=1.0)
     support: Mapped[int] = mapped_column(Integer, default=0)
     contradict: Mapped[int] = mapped_column(Integer, default=0)
+    # Discounted evidence (service.loop.attribution.Record): outcomes inside the condition
+    # that were (hits) or were not (misses) the predicted one, the prior they add to, and the
+    # same action's outcomes outside the condition (the base rate the rule is tested against).
+    hits: Mapped[float] = mapped_column(Float, default=0.0)
+    misses: Mapped[float] = mapped_column(Float, default=0.0)
+    prior_hits: Mapped[float] = mapped_column(Float, default=0.5)
+    prior_misses: Mapped[float] = mapped_column(Float, default=0.5)
+    base_hits: Mapped[float] = mapped_column(Float, default=0.0)
+    base_misses: Mapped[float] = mapped_column(Float, default=0.0)
     evidence_ids: Mapped[list[Any]]
     # The outcomes (consistent or not) of the last matching experiences, newest last.
     recent: Mapped[list[Any]]
     source: Mapped[str] = mapped_column(String(32), default="operator")
-    # Experiences up to this id have been attributed to the rule.
+    # The rule has been judged on the experiences with ids in (attributed_from,
+    # attributed_through].
+    attributed_from: Mapped[int] = mapped_column(Integer, default=0)
     attributed_through: Mapped[int] = mapped_column(Integer, default=0)
+    # The space's episode clock when its action was last taken where its condition held.
+    tried_episode: Mapped[int] = mapped_column(Integer, default=0)
     created_episode: Mapped[int] = mapped_column(Integer, default=0)
     reinforced_episode: Mapped[int] = mapped_column(Integer, default=0)
     reinforcements: Mapped[int] = mapped_column(Integer, default=0)

@@ -19,16 +19,16 @@ from service.db.base import utcnow
 from service.db.session import Database
 from service.embedding import Embedder, embedder_for
 from service.errors import NotFound
-from service.loop.attribution import Record
+from service.loop.attribution import drafted
 from service.loop.cycle import CycleSettings, Drafting, Held, Judged, Stored, draft, judge
 from service.loop.rules import fingerprint
 from service.loop.verification import Thresholds, Verdict
 from service.models import ConsolidationReport, Experience, Rule, Space
 from service.operations.common import config_of, new_rule_id, space_for
 from service.operations.episodes import collect_episodic
-from service.operations.rules import record_change, view
+from service.operations.rules import keep_record, record_change, record_columns, record_of, view
 from service.operations.rules import snapshot as snapshot_of
-from service.reflection.base import Case, Drafter, Usage
+from service.reflection.base import Case, Drafter, Known, Usage
 from service.reflection.chat import ImageLoader
 from service.reflection.registry import drafter_for
 from service.repositories.experiences import ExperienceRepository
@@ -48,6 +48,9 @@ def cycle_settings(config: SpaceConfig) -> CycleSettings:
             promote_support=config.promote_support,
             promote_accuracy=config.promote_accuracy,
             promote_evidence_z=config.promote_evidence_z,
+            test=config.promotion_test,
+            promote_bayes_factor=config.promote_bayes_factor,
+            refute_belief=config.refute_belief,
             refute_confidence=config.refute_confidence,
             refute_contradictions=config.refute_contradictions,
             demote_window=config.demote_window,
@@ -59,6 +62,7 @@ def cycle_settings(config: SpaceConfig) -> CycleSettings:
         draft_accuracy=config.draft_accuracy,
         initial_confidence=config.initial_confidence,
         hypothesis_ttl_episodes=config.hypothesis_ttl_episodes,
+        reliability_memory=config.reliability_memory,
         resonance=config.resonance,
         verification=config.verification,
         folding=config.folding,
@@ -75,7 +79,7 @@ def _case(row: Experience) -> Case:
         id=row.id,
         action_type=row.action_type,
         state=row.symbolic_state,
-        success=row.success,
+        success=row.eventual_success,
         fail_tag=row.fail_tag,
         text=str(row.action.get("text", "")),
         keyframes=refs,
@@ -83,19 +87,13 @@ def _case(row: Experience) -> Case:
 
 
 def _held(rule: Rule) -> Held:
-    record = Record(
-        confidence=rule.confidence,
-        support=rule.support,
-        contradict=rule.contradict,
-        recent=tuple(bool(x) for x in rule.recent),
-        evidence=tuple(int(x) for x in rule.evidence_ids),
-    )
     return Held(
         view=view(rule),
-        record=record,
+        record=record_of(rule),
         attributed_through=rule.attributed_through,
         pinned=rule.pinned,
         created_episode=rule.created_episode,
+        attributed_from=rule.attributed_from,
     )
 
 
@@ -122,6 +120,8 @@ class _Snapshot:
     vectors: dict[str, bytes]
     fingerprints: frozenset[str]
     statements: list[str]
+    known: list[Known]
+    rejudged: list[int]
     read_ms: float
 
 
@@ -160,11 +160,13 @@ def _read(session: Session, space: Space) -> _Snapshot:
         task=dict(space.task),
         held=[_held(r) for r in held_rules],
         versions={r.id: r.version for r in held_rules},
-        stored=[Stored(_case(r), r.surprise) for r in rows],
+        stored=[Stored(_case(r), r.surprise, r.rejudge, r.recorded_episode) for r in rows],
         folded={r.id for r in rows if r.folded},
         vectors=vectors,
         fingerprints=frozenset(rules.fingerprints(space.id)),
         statements=list(rules.statements(space.id)),
+        known=[Known(tuple(r.actions), r.when, r.expect) for r in held_rules],
+        rejudged=[r.id for r in rows if r.rejudge],
         read_ms=(time.perf_counter() - started) * 1000,
     )
 
@@ -224,6 +226,7 @@ def _decide(snapshot: _Snapshot, drafter: Drafter) -> _Reading:
         snapshot.fingerprints,
         settings,
         folded_now,
+        snapshot.known,
     )
     return _Reading(
         snapshot=snapshot,
@@ -248,14 +251,11 @@ def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
             counts["skipped"] += 1  # deleted or edited by an operator since the read
             continue
         before = snapshot_of(rule) if judged.verdict is not Verdict.KEEP else None
-        record = judged.record
-        rule.confidence, rule.support, rule.contradict = (
-            record.confidence,
-            record.support,
-            record.contradict,
-        )
-        rule.recent, rule.evidence_ids = list(record.recent), list(record.evidence)
+        seen = (rule.confidence, rule.support, rule.contradict)
+        keep_record(rule, judged.record)
         rule.attributed_through = judged.attributed_through
+        if judged.tried_episode is not None:
+            rule.tried_episode = max(rule.tried_episode, judged.tried_episode)
         if judged.verdict is Verdict.PROMOTE:
             rule.tier, rule.status, rule.promoted_episode = "principle", "active", snapshot.episode
             rule.reinforced_episode = snapshot.episode
@@ -267,9 +267,11 @@ def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
             rule.tier, rule.status = "hypothesis", "testing"
             rule.created_episode = snapshot.episode  # its time in working memory starts again
             counts["demoted"] += 1
-        if before is not None:
+        if before is not None or seen != (rule.confidence, rule.support, rule.contradict):
+            # Every change a client can see changes the rule's ETag.
             rule.version += 1
             rule.updated_at = now
+        if before is not None:
             session.flush()
             record_change(session, rule, _CHANGE[judged.verdict], None, before, now)
         if judged.fold:
@@ -282,6 +284,7 @@ def _store_drafts(session: Session, space: Space, reading: _Reading) -> int:
     snapshot = reading.snapshot
     known = set(rules.fingerprints(space.id))
     direct = not snapshot.config.verification
+    settings = cycle_settings(snapshot.config)
     stored = 0
     for made in reading.drafting.drafts:
         printed = fingerprint(made.type, made.actions, made.when, made.expect)
@@ -289,6 +292,13 @@ def _store_drafts(session: Session, space: Space, reading: _Reading) -> int:
             continue
         known.add(printed)
         now = utcnow()
+        record = drafted(
+            snapshot.config.initial_confidence,
+            made.seen,
+            made.outside,
+            settings.reliability_memory,
+            settings.paper_update,
+        )
         rule = rules.add(
             Rule(
                 id=new_rule_id(),
@@ -305,14 +315,12 @@ def _store_drafts(session: Session, space: Space, reading: _Reading) -> int:
                 expect=made.expect,
                 arms=[],
                 fingerprint=printed,
-                confidence=snapshot.config.initial_confidence,
+                **record_columns(record),
                 importance=1.0,
-                support=0,
-                contradict=0,
-                evidence_ids=[],
-                recent=[],
                 source=made.source or reading.source,
+                attributed_from=snapshot.newest,
                 attributed_through=snapshot.newest,
+                tried_episode=snapshot.episode,
                 created_episode=snapshot.episode,
                 reinforced_episode=snapshot.episode,
                 reinforcements=0,
@@ -371,6 +379,8 @@ def run_cycle(
         drafted = _store_drafts(session, space, reading)
         if reading.new_vectors:
             ExperienceRepository(session).store_embeddings(reading.new_vectors)
+        if snapshot.rejudged:
+            ExperienceRepository(session).rejudged(snapshot.space_id, snapshot.rejudged)
         if reading.judged or drafted:
             SpaceRepository(session).touch_rules(space.id)
         collected = 0

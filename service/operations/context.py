@@ -18,6 +18,7 @@ from service.errors import Invalid
 from service.loop.forgetting import importance_at
 from service.loop.retrieval import (
     Line,
+    ProbeLine,
     confidence_tier,
     estimate_tokens,
     failing,
@@ -26,9 +27,10 @@ from service.loop.retrieval import (
 )
 from service.loop.rules import RuleView, expectation
 from service.operations.common import allowed, config_of, head_for
+from service.operations.probes import Candidate, ProbeDesk
 from service.operations.served import ServedCache, ServedRuleData, SpaceHeads
 from service.repositories.spaces import SpaceHead
-from service.schemas.context import ContextRead, ServedRule
+from service.schemas.context import ContextRead, Probe, ServedRule
 from service.schemas.space import SpaceConfig
 
 
@@ -122,7 +124,7 @@ def build(
     heads.keep(space, ticket)
     state = parse_state(question.state)
     candidates = cache.get(session, space).candidates(question.action_type, state)
-    return _answer(space, config_of(space), candidates, question, state)
+    return _answer(space, config_of(space), candidates, question, state, cache.probes)
 
 
 def from_memory(
@@ -146,7 +148,55 @@ def from_memory(
     candidates = snapshot.candidates(question.action_type, state)
     if len(candidates) > INLINE_CANDIDATES:
         return None
-    return _answer(space, config, candidates, question, state)
+    return _answer(space, config, candidates, question, state, cache.probes)
+
+
+def _speaks_of(rule: ServedRuleData, action_type: str | None) -> str:
+    return action_type or next(iter(rule.actions), "")
+
+
+def _without_conflicts(
+    rules: Sequence[ServedRuleData], action_type: str | None, state: Mapping[str, Any]
+) -> list[ServedRuleData]:
+    """Rules that predict opposite outcomes for the same action in this state are not served
+    side by side: the one with the stronger evidence stays, the others wait."""
+    predicted: dict[str, dict[str, list[ServedRuleData]]] = {}
+    for rule in rules:
+        action = _speaks_of(rule, action_type)
+        outcome = expectation(rule.view, action, state)
+        if outcome is not None:
+            predicted.setdefault(action, {}).setdefault(outcome, []).append(rule)
+    dropped: set[str] = set()
+    for outcomes in predicted.values():
+        if len(outcomes) < 2:
+            continue
+        strongest = max((r for side in outcomes.values() for r in side), key=_strength)
+        for outcome, side in outcomes.items():
+            if outcome != expectation(strongest.view, _speaks_of(strongest, action_type), state):
+                dropped.update(r.id for r in side)
+    return [rule for rule in rules if rule.id not in dropped]
+
+
+def _strength(rule: ServedRuleData) -> tuple[bool, int, float, str]:
+    return (rule.tier == "principle", rule.support - rule.contradict, rule.confidence, rule.id)
+
+
+def _probe_candidates(
+    rules: Sequence[ServedRuleData], action_type: str | None, state: Mapping[str, Any] | None
+) -> list[Candidate]:
+    """The served principles a read could test: they predict an outcome for its action in
+    its state (a read without a state can test only rules without a condition)."""
+    found = []
+    for rule in rules:
+        if rule.tier != "principle" or rule.pinned or rule.expect is None or rule.view.arms:
+            continue
+        if state is None and rule.when:
+            continue
+        action = _speaks_of(rule, action_type)
+        if state is not None and expectation(rule.view, action, state) is None:
+            continue
+        found.append(Candidate(rule.id, action, rule.statement, rule.tried_episode, rule.recent))
+    return found
 
 
 def _answer(
@@ -155,13 +205,15 @@ def _answer(
     candidates: Sequence[ServedRuleData],
     question: Question,
     state: Mapping[str, Any] | None,
+    desk: ProbeDesk,
 ) -> ContextRead:
     action_type, q, k = question.action_type, question.q, question.k
+    applying = [rule for rule in candidates if _applies(rule.view, action_type, state)]
+    if state is not None:
+        applying = _without_conflicts(applying, action_type, state)
     principles: list[ServedRuleData] = []
     hypotheses: list[ServedRuleData] = []
-    for rule in candidates:
-        if not _applies(rule.view, action_type, state):
-            continue
+    for rule in applying:
         if rule.tier == "principle":
             principles.append(rule)
         elif not failing(rule.recent, config.demote_window, config.demote_contradictions):
@@ -190,13 +242,25 @@ def _answer(
         importance,
         relate,
     )
+    probes: list[Probe] = []
+    if config.probes and config.verification:
+        probes = desk.offer(
+            space.id,
+            space.rules_revision,
+            clock,
+            config.probe_share,
+            config.probe_after_episodes,
+            _probe_candidates(principles, action_type, state),
+        )
     block = prompt_block(
         [Line(p.type, p.statement, p.confidence) for p in top],
         [Line(h.type, h.statement, h.confidence) for h in testing],
+        [ProbeLine(p.action_type, p.statement, p.reason) for p in probes],
     )
     return ContextRead(
         principles=top,
         hypotheses=testing,
+        probes=probes,
         prompt_block=block,
         token_estimate=estimate_tokens(block),
     )

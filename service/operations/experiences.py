@@ -1,44 +1,25 @@
-"""Record experiences (with resonance) and read them back."""
+"""Read experiences back, with their consequence links, and their stored keyframes."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any
 
-from sqlalchemy import update
-from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
-from service.db.base import utcnow
-from service.db.session import Database
-from service.errors import Conflict, Invalid, NotFound
-from service.loop.forgetting import carried
-from service.loop.resonance import active_rules, resonance
-from service.loop.rules import Observed, RuleView
-from service.models import Experience, Rule
-from service.operations.common import (
-    config_of,
-    content_hash,
-    encode_cursor,
-    head_for,
-    int_cursor,
-    space_for,
-)
-from service.operations.rules import view
-from service.operations.served import ServedCache, Snapshot
+from service.errors import NotFound
+from service.models import Experience
+from service.operations.common import encode_cursor, int_cursor, space_for
+from service.repositories.consequences import ConsequenceRepository
 from service.repositories.experiences import ExperienceFilter, ExperienceRepository
-from service.repositories.rules import RuleRepository
-from service.repositories.spaces import SpaceHead, SpaceRepository
 from service.schemas.common import Page
-from service.schemas.experience import ExperienceCreate, ExperienceRead, RecordResult
-from service.storage.keyframes import Checked, KeyframeStore
-
-ATTEMPTS = 3
+from service.schemas.experience import ExperienceRead
+from service.storage.keyframes import KeyframeStore
 
 
-def read(row: Experience) -> ExperienceRead:
+def read(
+    row: Experience, caused_by: Sequence[int] = (), consequences: Sequence[int] = ()
+) -> ExperienceRead:
     return ExperienceRead(
         id=row.id,
         client_id=row.client_id,
@@ -51,268 +32,15 @@ def read(row: Experience) -> ExperienceRead:
         observation=row.observation,
         applied_principles=list(row.applied.get("principles", [])),
         applied_hypotheses=list(row.applied.get("hypotheses", [])),
+        caused_by=sorted(caused_by),
+        consequences=sorted(consequences),
+        eventual_success=row.eventual_success,
+        probe_of=row.probe_of,
         rho=row.rho,
         surprise=row.surprise,
         folded=row.folded,
         folded_into=row.folded_into,
         created_at=row.created_at,
-    )
-
-
-def result(row: Experience) -> RecordResult:
-    return RecordResult(
-        id=row.id,
-        client_id=row.client_id,
-        rho=row.rho,
-        surprise=row.surprise,
-        active_rules=list(row.active_rules),
-    )
-
-
-@dataclass
-class _Rules:
-    """The rules an incoming experience can be checked against, fetched once per request."""
-
-    snapshot: Snapshot
-    by_id: dict[str, RuleView]
-
-    @classmethod
-    def load(
-        cls, session: Session, space: SpaceHead, wanted: set[str], cache: ServedCache
-    ) -> _Rules:
-        snapshot = cache.get(session, space)
-        by_id = {r.id: r.view for r in snapshot.rules}
-        missing = wanted - by_id.keys()
-        if missing:
-            by_id.update({r.id: view(r) for r in RuleRepository(session).by_ids(space.id, missing)})
-        return cls(snapshot, by_id)
-
-    def candidates(self, action: str, state: dict[str, Any]) -> list[RuleView]:
-        """The served rules that can predict this action in this state (a superset)."""
-        return [r.view for r in self.snapshot.candidates(action, state)]
-
-
-@dataclass(frozen=True, slots=True)
-class Recorded:
-    results: list[RecordResult]
-    created: int
-
-
-Frames = list[list[Checked | None]]
-
-
-def check_keyframes(store: KeyframeStore, items: Sequence[ExperienceCreate]) -> Frames:
-    """Decode every inline keyframe of a request before anything is written: one bad image
-    and the whole request is a 422 with nothing stored. ``None`` marks a URI keyframe."""
-    checked: Frames = []
-    for index, item in enumerate(items):
-        frames = item.observation.keyframes
-        where = (
-            "experiences[{}].observation.keyframes[{}]"
-            if len(items) > 1
-            else ("observation.keyframes[{1}]")
-        )
-        checked.append(
-            [
-                store.check(f.model_dump(), where.format(index, n)) if f.data is not None else None
-                for n, f in enumerate(frames)
-            ]
-        )
-    return checked
-
-
-def _observation(
-    item: ExperienceCreate, frames: list[Checked | None], store: KeyframeStore, space: SpaceHead
-) -> dict[str, Any]:
-    observation = item.observation.model_dump(mode="json", exclude={"keyframes"})
-    if not item.observation.keyframes:
-        return observation
-    kept: list[dict[str, Any]] = []
-    for frame, checked in zip(item.observation.keyframes, frames, strict=True):
-        if checked is None:
-            kept.append({"role": frame.role, "uri": frame.uri, "media_type": frame.media_type})
-            continue
-        ref = store.save(space.id, checked)
-        kept.append(
-            {
-                "role": checked.role,
-                "ref": ref,
-                "uri": f"/v1/spaces/{space.name}/keyframes/{ref.split('/', 1)[1]}",
-                "media_type": checked.media_type,
-                "sha256": checked.sha256,
-                "bytes": len(checked.data),
-                "width": checked.width,
-                "height": checked.height,
-            }
-        )
-    observation["keyframes"] = kept
-    return observation
-
-
-@dataclass
-class _Prepared:
-    """A request's experiences, decided in a read transaction and not yet written."""
-
-    space: SpaceHead
-    rows: list[Experience]  # the new ones, in order
-    # Per item: its answer if it replays a stored experience, else the new row it became.
-    answer: list[RecordResult | Experience]
-    resonance: bool
-    gamma: float
-
-
-def record(
-    database: Database,
-    principal: Principal,
-    space_name: str,
-    items: Sequence[ExperienceCreate],
-    max_batch: int,
-    cache: ServedCache,
-    store: KeyframeStore,
-    frames: Frames | None = None,
-) -> Recorded:
-    """Decide in a read transaction, then write in a short one.
-
-    Everything that takes time (the space, the retries among the batch, resonance against the
-    served rules, keyframe files) happens before the write lock is taken; the write
-    transaction only inserts the rows and counts surprises and reinforcements. A concurrent
-    writer that stored one of these client_ids first makes the insert fail; the next pass then
-    finds it and answers it as a replay.
-    """
-    if len(items) > max_batch:
-        raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
-    checked = check_keyframes(store, items) if frames is None else frames
-    for attempt in range(ATTEMPTS):
-        with database.unit_of_work(write=False) as session:
-            prepared = _prepare(session, principal, space_name, items, cache, store, checked)
-        if not prepared.rows:
-            return Recorded([_answered(a) for a in prepared.answer], 0)
-        try:
-            with database.unit_of_work(write=True) as session:
-                _write(session, prepared)
-        except IntegrityError:
-            if attempt == ATTEMPTS - 1:
-                raise
-            continue
-        return Recorded([_answered(a) for a in prepared.answer], len(prepared.rows))
-    raise AssertionError("unreachable")
-
-
-def _answered(answer: RecordResult | Experience) -> RecordResult:
-    return answer if isinstance(answer, RecordResult) else result(answer)
-
-
-def _prepare(
-    session: Session,
-    principal: Principal,
-    space_name: str,
-    items: Sequence[ExperienceCreate],
-    cache: ServedCache,
-    store: KeyframeStore,
-    frames: Frames,
-) -> _Prepared:
-    space = head_for(session, principal, space_name, Permission.EXPERIENCE_WRITE)
-    config = config_of(space)
-    hashes = [content_hash(item) for item in items]
-    stored = ExperienceRepository(session).by_client_ids(
-        space.id, {i.client_id for i in items if i.client_id}
-    )
-    # client_id -> (the body's hash, what to answer for it)
-    known: dict[str, tuple[str, RecordResult | Experience]] = {
-        client_id: (row.body_hash, result(row)) for client_id, row in stored.items()
-    }
-    wanted = {rid for i in items for rid in (*i.applied_principles, *i.applied_hypotheses)}
-    rules: _Rules | None = None
-    rows: list[Experience] = []
-    answer: list[RecordResult | Experience] = []
-    for index, (item, body_hash) in enumerate(zip(items, hashes, strict=True)):
-        prior = known.get(item.client_id) if item.client_id else None
-        if prior is not None:
-            if prior[0] != body_hash:
-                raise Conflict(
-                    f"experiences[{index}]: client_id {item.client_id!r} was first "
-                    "recorded with a different body"
-                )
-            answer.append(prior[1])
-            continue
-        if rules is None:
-            rules = _Rules.load(session, space, wanted, cache)
-        observed = Observed(item.action.type, item.symbolic_state, item.outcome.success)
-        applied_ids = [*item.applied_principles, *item.applied_hypotheses]
-        applied = [rules.by_id[i] for i in applied_ids if i in rules.by_id] if applied_ids else None
-        pool = rules.candidates(item.action.type, item.symbolic_state)
-        echo = resonance(observed, active_rules(observed, applied, pool))
-        row = Experience(
-            space_id=space.id,
-            client_id=item.client_id,
-            body_hash=body_hash,
-            episode=item.episode,
-            step=item.step,
-            recorded_episode=space.episodes_ended,
-            action_type=item.action.type,
-            action=item.action.model_dump(mode="json"),
-            success=item.outcome.success,
-            reward=item.outcome.reward,
-            fail_tag=item.outcome.fail_tag,
-            error_code=item.outcome.error_code,
-            outcome=item.outcome.model_dump(mode="json"),
-            context=item.context,
-            symbolic_state=item.symbolic_state,
-            observation=_observation(item, frames[index], store, space),
-            applied={"principles": item.applied_principles, "hypotheses": item.applied_hypotheses},
-            active_rules=list(echo.active),
-            rho=echo.rho,
-            # Without the resonance filter every experience is news to consolidation.
-            surprise=echo.surprise or not config.resonance,
-            folded=False,
-        )
-        rows.append(row)
-        answer.append(row)
-        if item.client_id:
-            known[item.client_id] = (body_hash, row)
-    gamma = config.decay_gamma if config.forgetting else 1.0
-    return _Prepared(space, rows, answer, config.resonance, gamma)
-
-
-def _write(session: Session, prepared: _Prepared) -> None:
-    space = prepared.space
-    ExperienceRepository(session).add_all(prepared.rows)
-    surprises = sum(1 for r in prepared.rows if r.surprise)
-    if surprises:
-        SpaceRepository(session).note_surprises(space.id, surprises, utcnow())
-    if prepared.resonance:
-        _reinforce(session, space, prepared.rows, prepared.gamma)
-
-
-def _reinforce(
-    session: Session, space: SpaceHead, rows: Sequence[Experience], gamma: float
-) -> None:
-    """rho == 1: every active rule anticipated the outcome; its principles count as reinforced
-    in the episode under way, which stops their decay for that episode."""
-    reinforced = {rid for r in rows if r.rho == 1.0 for rid in r.active_rules}
-    if not reinforced:
-        return
-    clock = space.episodes_ended
-    rules = RuleRepository(session)
-    state = rules.reinforcement_state(space.id, reinforced)
-    first = [
-        {
-            "id": rid,
-            "importance": carried(importance, since, clock, gamma, pinned),
-            "reinforced_episode": clock + 1,
-        }
-        for rid, importance, since, pinned in state
-        if since < clock + 1
-    ]
-    if first:
-        # No rules revision bump: served snapshots catch up on importance by the clock
-        # (service.operations.served.VITALS_EPISODES).
-        session.execute(update(Rule), first, execution_options={"synchronize_session": False})
-    session.execute(
-        update(Rule)
-        .where(Rule.space_id == space.id, Rule.id.in_([rid for rid, *_ in state]))
-        .values(reinforcements=Rule.reinforcements + 1)
-        .execution_options(synchronize_session=False)
     )
 
 
@@ -328,8 +56,16 @@ def page(
     rows = ExperienceRepository(session).page(space.id, where, int_cursor(cursor), limit + 1)
     more = len(rows) > limit
     rows = list(rows[:limit])
+    links = ConsequenceRepository(session)
+    ids = [r.id for r in rows]
+    causes: dict[int, list[int]] = {}
+    effects: dict[int, list[int]] = {}
+    for effect, cause in links.causes_of(ids):
+        causes.setdefault(effect, []).append(cause)
+    for effect, cause in links.consequences_of(ids):
+        effects.setdefault(cause, []).append(effect)
     return Page[ExperienceRead](
-        items=[read(r) for r in rows],
+        items=[read(r, causes.get(r.id, ()), effects.get(r.id, ())) for r in rows],
         next_cursor=encode_cursor(rows[-1].id) if more else None,
     )
 

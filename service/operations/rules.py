@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from datetime import datetime
 from typing import Any
 
@@ -10,6 +11,7 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.errors import Conflict, Invalid, NotFound
+from service.loop.attribution import Record, seeded
 from service.loop.forgetting import importance_at
 from service.loop.retrieval import confidence_tier, recent_resonance
 from service.loop.rules import Arm, RuleView, fingerprint, matcher_for, required_equalities
@@ -105,6 +107,51 @@ def view(rule: Rule) -> RuleView:
     )
 
 
+def record_of(rule: Rule) -> Record:
+    """The loop's picture of a stored rule's track record."""
+    return Record(
+        confidence=rule.confidence,
+        support=rule.support,
+        contradict=rule.contradict,
+        hits=rule.hits,
+        misses=rule.misses,
+        prior=(rule.prior_hits, rule.prior_misses),
+        base=(rule.base_hits, rule.base_misses),
+        recent=tuple(bool(x) for x in rule.recent),
+        evidence=tuple(int(x) for x in rule.evidence_ids),
+    )
+
+
+def keep_record(rule: Rule, record: Record) -> None:
+    """Store a track record the loop worked out."""
+    rule.confidence, rule.support, rule.contradict = (
+        record.confidence,
+        record.support,
+        record.contradict,
+    )
+    rule.hits, rule.misses = record.hits, record.misses
+    rule.prior_hits, rule.prior_misses = record.prior
+    rule.base_hits, rule.base_misses = record.base
+    rule.recent, rule.evidence_ids = list(record.recent), list(record.evidence)
+
+
+def record_columns(record: Record) -> dict[str, Any]:
+    """A track record as the column values of a new rule."""
+    return {
+        "confidence": record.confidence,
+        "support": record.support,
+        "contradict": record.contradict,
+        "hits": record.hits,
+        "misses": record.misses,
+        "prior_hits": record.prior[0],
+        "prior_misses": record.prior[1],
+        "base_hits": record.base[0],
+        "base_misses": record.base[1],
+        "recent": list(record.recent),
+        "evidence_ids": list(record.evidence),
+    }
+
+
 def snapshot(rule: Rule) -> dict[str, Any]:
     return read(rule).model_dump(mode="json")
 
@@ -143,6 +190,12 @@ def row_values(space: Space, tier: str, body: RuleCreate, source: str) -> dict[s
         raise Invalid(f"status: a {tier} is one of {sorted(TIER_STATUSES[tier])}")
     arms = [a.model_dump(mode="json") for a in body.arms]
     now = utcnow()
+    confidence = body.confidence if body.confidence is not None else DEFAULT_CONFIDENCE[tier]
+    seed = replace(
+        seeded(confidence, body.support + body.contradict),
+        support=body.support,
+        contradict=body.contradict,
+    )
     return {
         "id": new_rule_id(),
         "space_id": space.id,
@@ -158,14 +211,12 @@ def row_values(space: Space, tier: str, body: RuleCreate, source: str) -> dict[s
         "expect": body.expect,
         "arms": arms,
         "fingerprint": fingerprint(body.type, body.actions, body.when, body.expect, arms),
-        "confidence": body.confidence if body.confidence is not None else DEFAULT_CONFIDENCE[tier],
+        **record_columns(seed),
         "importance": body.importance,
-        "support": body.support,
-        "contradict": body.contradict,
-        "evidence_ids": [],
-        "recent": [],
         "source": source,
+        "attributed_from": 0,
         "attributed_through": 0,
+        "tried_episode": space.episodes_ended,
         "created_episode": space.episodes_ended,
         "reinforced_episode": space.episodes_ended,
         "reinforcements": 0,
@@ -269,6 +320,17 @@ def update(
         if value is None:
             raise Invalid(f"{name}: may not be null")
         setattr(rule, name, value)
+    if "confidence" in fields:
+        # The operator vouches for this reliability, with the weight of what it has seen.
+        held = record_of(rule)
+        weight = held.prior[0] + held.prior[1] + held.hits + held.misses
+        reseeded = replace(
+            held,
+            hits=0.0,
+            misses=0.0,
+            prior=(rule.confidence * weight, (1.0 - rule.confidence) * weight),
+        )
+        keep_record(rule, reseeded)
     change = "update"
     if body.status is not None:
         change = _move(rule, body.status, space.episodes_ended)

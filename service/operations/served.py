@@ -22,6 +22,7 @@ from sqlalchemy.orm import Session
 from service.db.session import Committed
 from service.loop.rules import RuleView, index_key
 from service.models import Rule, Space
+from service.operations.probes import ProbeDesk
 from service.operations.rules import view
 from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceHead
@@ -44,6 +45,9 @@ class ServedRuleData:
     reinforced_episode: int
     recent: tuple[bool, ...]
     view: RuleView
+    tried_episode: int = 0
+    support: int = 0
+    contradict: int = 0
 
 
 Slot = tuple[str, Any]
@@ -99,6 +103,9 @@ def _data(rule: Rule) -> ServedRuleData:
         reinforced_episode=rule.reinforced_episode,
         recent=tuple(bool(x) for x in rule.recent),
         view=view(rule),
+        tried_episode=rule.tried_episode,
+        support=rule.support,
+        contradict=rule.contradict,
     )
 
 
@@ -150,6 +157,7 @@ class ServedCache:
 
     def __init__(self, spaces: int = 256) -> None:
         self._spaces = spaces
+        self.probes = ProbeDesk()
         self._entries: OrderedDict[int, tuple[int, Snapshot]] = OrderedDict()
         self._lock = threading.Lock()
         self._building: dict[int, threading.Lock] = {}
@@ -197,6 +205,7 @@ class ServedCache:
             for space_id in committed.deleted:
                 self._entries.pop(space_id, None)
                 self._building.pop(space_id, None)
+                self.probes.forget(space_id)
 
     def peek(self, space: SpaceHead) -> Snapshot | None:
         """The snapshot to serve if this process holds a current one, else None."""

@@ -95,8 +95,10 @@ def update(
     if body.task is not None:
         space.task = body.task.model_dump(mode="json")
     if body.config is not None:
-        merged = {**space.config, **body.config.model_dump(exclude_none=True)}
-        space.config = _validated(merged).model_dump(mode="json")
+        # A setting given as null goes back to its default.
+        merged = {**space.config, **body.config.model_dump(mode="json", exclude_unset=True)}
+        kept = {key: value for key, value in merged.items() if value is not None}
+        space.config = _validated(kept).model_dump(mode="json")
     space.version += 1
     SpaceRepository(session).configured(space.id)
     session.flush()

@@ -8,6 +8,7 @@ from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.operations.common import space_for
+from service.repositories.consequences import ConsequenceRepository
 from service.repositories.episodes import EpisodeRepository
 from service.repositories.experiences import ExperienceRepository
 from service.repositories.reports import ReportRepository
@@ -22,6 +23,7 @@ REPORTS_SHOWN = 50
 def stats(session: Session, principal: Principal, space_name: str) -> StatsRead:
     space = space_for(session, principal, space_name, Permission.STATS_READ)
     total, folded = ExperienceRepository(session).counts(space.id)
+    links, inferred = ConsequenceRepository(session).counts(space.id)
     rules = RuleRepository(session)
     counts = rules.counts(space.id)
     tiers = TierCounts(
@@ -33,6 +35,9 @@ def stats(session: Session, principal: Principal, space_name: str) -> StatsRead:
         principles_active=counts.get(("principle", "active"), 0),
         principles_retired=counts.get(("principle", "retired"), 0),
         principles_pinned=rules.pinned_count(space.id),
+        consequences=links,
+        consequences_inferred=inferred,
+        probes_taken=ExperienceRepository(session).probes(space.id),
     )
     episodes = EpisodeRepository(session).latest(space.id, EPISODES_SHOWN)
     reports = ReportRepository(session).latest(space.id, REPORTS_SHOWN)

@@ -30,6 +30,19 @@ class Draft:
     trigger_conditions: str = ""
     evidence: str = ""
     source: str = ""
+    # What the drafter saw: matching attempts whose outcome was the predicted one, and all
+    # matching attempts; same for the action's attempts outside the condition.
+    seen: tuple[int, int] = (0, 0)
+    outside: tuple[int, int] = (0, 0)
+
+
+@dataclass(frozen=True, slots=True)
+class Known:
+    """A rule the space already serves, as a drafter compares its candidates with it."""
+
+    actions: tuple[str, ...]
+    when: Mapping[str, Any]
+    expect: str | None
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,6 +57,7 @@ class Brief:
     limit: int
     min_support: int = 3
     min_purity: float = 0.85
+    known: Sequence[Known] = ()
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 

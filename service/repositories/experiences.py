@@ -76,6 +76,14 @@ class ExperienceRepository:
         ).one()
         return int(total), int(folded)
 
+    def probes(self, space_id: int) -> int:
+        found = self.session.scalar(
+            select(func.count(Experience.id)).where(
+                Experience.space_id == space_id, Experience.probe_of.is_not(None)
+            )
+        )
+        return int(found or 0)
+
     def newest_id(self, space_id: int) -> int:
         found = self.session.scalar(
             select(func.max(Experience.id)).where(Experience.space_id == space_id)
@@ -83,13 +91,17 @@ class ExperienceRepository:
         return int(found or 0)
 
     def for_cycle(self, space_id: int, after: int, limit: int) -> Sequence[Experience]:
-        """What a consolidation cycle reads: experiences newer than ``after`` (to attribute)
-        and every unfolded one (to cluster), oldest first."""
+        """What a consolidation cycle reads: experiences newer than ``after`` (to attribute),
+        every unfolded one (to cluster) and those a consequence re-judged, oldest first."""
         return self.session.scalars(
             select(Experience)
             .where(
                 Experience.space_id == space_id,
-                or_(Experience.id > after, Experience.folded.is_(False)),
+                or_(
+                    Experience.id > after,
+                    Experience.folded.is_(False),
+                    Experience.rejudge.is_(True),
+                ),
             )
             .order_by(Experience.id.desc())
             .limit(limit)
@@ -101,6 +113,19 @@ class ExperienceRepository:
             update(Experience).execution_options(synchronize_session=False),
             [{"id": eid, "embedding": raw} for eid, raw in vectors.items()],
         )
+
+    def rejudged(self, space_id: int, ids: Collection[int]) -> None:
+        """A cycle has taken back what it concluded from these experiences' old outcomes."""
+        chunk = sorted(ids)
+        for start in range(0, len(chunk), 500):
+            self.session.execute(
+                update(Experience)
+                .where(
+                    Experience.space_id == space_id, Experience.id.in_(chunk[start : start + 500])
+                )
+                .values(rejudge=False)
+                .execution_options(synchronize_session=False)
+            )
 
     def fold(self, space_id: int, rule_id: str, ids: Collection[int]) -> int:
         folded = 0

@@ -66,6 +66,11 @@ class SpaceRepository:
         """The space's config or task changed (the entity itself is flushed by the caller)."""
         note_changed(self.session, space_id)
 
+    def lock(self, space_id: int) -> None:
+        """Hold the space's row until the transaction ends (PostgreSQL; SQLite serialises
+        writers anyway)."""
+        self.session.execute(select(Space.id).where(Space.id == space_id).with_for_update())
+
     def note_surprises(self, space_id: int, count: int, at: datetime) -> None:
         # An atomic increment: concurrent writers never lose each other's surprises.
         self.session.execute(

@@ -98,6 +98,18 @@ class ExperienceCreate(Strict):
     observation: Observation = Field(default_factory=Observation)
     applied_principles: RuleIds = Field(default_factory=list)
     applied_hypotheses: RuleIds = Field(default_factory=list)
+    caused_by: list[ClientId] = Field(
+        default_factory=list,
+        max_length=50,
+        description="client_ids of earlier experiences of this episode (stored, or earlier in "
+        "the same request) whose action this outcome is blamed on",
+    )
+    probe_of: str | None = Field(
+        default=None,
+        min_length=1,
+        max_length=32,
+        description="The rule whose probe this experience took (GET .../context answers them)",
+    )
 
 
 class ExperienceBatch(Strict):
@@ -138,6 +150,12 @@ class ExperienceRead(BaseModel):
     observation: dict[str, Any]
     applied_principles: list[str]
     applied_hypotheses: list[str]
+    caused_by: list[int] = Field(description="ids of the experiences this one is blamed on")
+    consequences: list[int] = Field(description="ids of the experiences that blame this one")
+    eventual_success: bool = Field(
+        description="False once it, or an experience it caused (down a chain), failed"
+    )
+    probe_of: str | None
     rho: float
     surprise: bool
     folded: bool

@@ -45,6 +45,16 @@ class OpenAIReflection(Strict):
     )
 
 
+class Hindsight(Strict):
+    """How the service links a failure to the earlier action it is blamed on (DESIGN 3b):
+    a failed experience whose ``symbolic_state[blame_key]`` names objects is caused by the
+    latest earlier successful experience of its episode whose ``symbolic_state[object_key]``
+    (or ``action.args[object_key]``) is one of them."""
+
+    blame_key: str = Field(min_length=1, max_length=100, examples=["target_blocked_by_colors"])
+    object_key: str = Field(min_length=1, max_length=100, examples=["color"])
+
+
 class SpaceConfig(Strict):
     """Hyperparameters (the paper's Appendix A), mechanism switches and backends."""
 
@@ -61,6 +71,17 @@ class SpaceConfig(Strict):
     draft_accuracy: float | None = Field(
         default=None, ge=0.5, le=1, description="Purity a draft needs; default promote_accuracy"
     )
+    promotion_test: Literal["bayes", "wilson"] = Field(
+        default="bayes",
+        description="bayes: the condition must change the outcome (promote_bayes_factor) and "
+        "confidence, the measured reliability, clear promote_accuracy; wilson: the old gate, "
+        "the paper's confidence update and a Wilson bound at promote_evidence_z",
+    )
+    promote_bayes_factor: float = Field(default=20.0, ge=1, le=1e6)
+    refute_belief: float = Field(default=0.05, ge=0, lt=1)
+    reliability_memory: int = Field(
+        default=50, ge=2, le=100_000, description="Observations a rule's reliability spans"
+    )
     promote_evidence_z: float = Field(default=1.64, ge=0, le=5)
     refute_confidence: float = Field(default=0.3, ge=0, le=1)
     refute_contradictions: int = Field(default=2, ge=1)
@@ -72,6 +93,10 @@ class SpaceConfig(Strict):
     demote_contradictions: int = Field(default=3, ge=1)
     initial_confidence: float = Field(default=0.5, ge=0, le=1)
     hypothesis_ttl_episodes: int = Field(default=100, ge=1)
+    hindsight: Hindsight | None = None
+    probes: bool = True
+    probe_after_episodes: int = Field(default=10, ge=1)
+    probe_share: float = Field(default=0.05, ge=0, le=1)
     resonance: bool = True
     verification: bool = True
     forgetting: bool = True
@@ -103,6 +128,10 @@ class SpaceConfigPatch(Strict):
     promote_support: int | None = Field(default=None, ge=1)
     promote_accuracy: float | None = Field(default=None, ge=0, le=1)
     draft_accuracy: float | None = Field(default=None, ge=0.5, le=1)
+    promotion_test: Literal["bayes", "wilson"] | None = None
+    promote_bayes_factor: float | None = Field(default=None, ge=1, le=1e6)
+    refute_belief: float | None = Field(default=None, ge=0, lt=1)
+    reliability_memory: int | None = Field(default=None, ge=2, le=100_000)
     promote_evidence_z: float | None = Field(default=None, ge=0, le=5)
     refute_confidence: float | None = Field(default=None, ge=0, le=1)
     refute_contradictions: int | None = Field(default=None, ge=1)
@@ -114,6 +143,10 @@ class SpaceConfigPatch(Strict):
     demote_contradictions: int | None = Field(default=None, ge=1)
     initial_confidence: float | None = Field(default=None, ge=0, le=1)
     hypothesis_ttl_episodes: int | None = Field(default=None, ge=1)
+    hindsight: Hindsight | None = None
+    probes: bool | None = None
+    probe_after_episodes: int | None = Field(default=None, ge=1)
+    probe_share: float | None = Field(default=None, ge=0, le=1)
     resonance: bool | None = None
     verification: bool | None = None
     forgetting: bool | None = None

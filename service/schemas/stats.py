@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-from pydantic import BaseModel
+from pydantic import BaseModel, Field
 
 from service.schemas.report import ConsolidationReportRead
 
@@ -14,6 +14,9 @@ class TierCounts(BaseModel):
     principles_active: int
     principles_retired: int
     principles_pinned: int
+    consequences: int = Field(description="Links from an outcome to the action it blames")
+    consequences_inferred: int = Field(description="Of those, linked by the space's hindsight")
+    probes_taken: int = Field(description="Experiences reported as a probe of a rule")
 
 
 class EpisodeResonance(BaseModel):

@@ -31,7 +31,8 @@ def test_learns_the_hidden_rules_and_no_false_one(api: Api) -> None:
     assert all(truth(p) >= 0.95 for p in served), [(p["statement"], truth(p)) for p in served]
     # General, not one rule per blocker colour.
     assert not any("contains" in str(p["when"]) for p in served)
-    assert max(learned_at.values()) <= 40, learned_at
+    # Both laws within 20 episodes of six steps (the old gate took up to 40).
+    assert max(learned_at.values()) <= 20, learned_at
     stats = api.get("/v1/spaces/syn/stats").json()
     assert stats["tiers"]["experiences_folded"] > 0
     assert stats["reports"][-1]["trigger"] == "manual"
@@ -99,7 +100,7 @@ def test_with_verification_every_principle_was_tested_first(api: Api) -> None:
         assert [h["change"] for h in history][:2] == ["draft", "promote"]
         assert rule["support"] >= 3
         assert rule["accuracy"] >= 0.85
-        assert rule["support"] >= 15  # the evidence bound: no principle from a lucky streak
+        assert rule["confidence"] >= 0.85  # its measured reliability
 
 
 def test_without_resonance_every_cycle_drafts_from_every_cluster(api: Api) -> None:

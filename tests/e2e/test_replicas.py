@@ -168,3 +168,41 @@ def test_a_restart_resumes_the_scheduler(database_url: str, tmp_path: Path) -> N
         assert stats["pending_surprises"] == 0
     finally:
         server.stop()
+
+
+def test_links_written_by_two_replicas_at_once_land_once(
+    replicas: tuple[Server, Server],
+) -> None:
+    a, b = replicas
+    httpx.post(
+        a.url + "/v1/spaces",
+        headers=HEADERS,
+        json={
+            "name": "lab",
+            "task": {"name": "lab"},
+            "config": {"hindsight": {"blame_key": "blocked_by", "object_key": "color"}},
+        },
+    ).raise_for_status()
+    episodes = 6
+
+    def batch(episode: int) -> dict[str, object]:
+        first = experience(0, episode=f"e{episode}", success=True, state={"color": "green"})
+        second = experience(1, episode=f"e{episode}", success=True, caused_by=[first["client_id"]])
+        third = experience(2, episode=f"e{episode}", state={"blocked_by": ["green"]})
+        return {"experiences": [first, second, third]}
+
+    def write(server: Server) -> None:
+        with httpx.Client(base_url=server.url, headers=HEADERS, timeout=30) as client:
+            for episode in range(episodes):
+                answer = client.post("/v1/spaces/lab/experiences", json=batch(episode))
+                assert answer.status_code in (200, 201), answer.text
+
+    threads = [threading.Thread(target=write, args=(server,)) for server in (a, b, a, b)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    tiers = httpx.get(a.url + "/v1/spaces/lab/stats", headers=HEADERS).json()["tiers"]
+    # Per episode one explicit link and one inferred, however many writers raced.
+    assert (tiers["experiences"], tiers["consequences"]) == (3 * episodes, 2 * episodes)
+    assert tiers["consequences_inferred"] == episodes

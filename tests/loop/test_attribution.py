@@ -1,20 +1,44 @@
-"""Appendix A's confidence update and the promotion, refutation and demotion lines."""
+"""Attribution's tallies, confidence as measured reliability, and the lines that promote,
+refute and demote (with the paper's piecewise update kept for the old gate)."""
 
 from __future__ import annotations
 
+import math
+import random
+
 import pytest
 
-from service.loop.attribution import Record, attribute, updated_confidence
+from service.loop.attribution import (
+    Record,
+    Rejudged,
+    Round,
+    attribute,
+    drafted,
+    rejudged,
+    seeded,
+    updated_confidence,
+)
 from service.loop.verification import (
     Thresholds,
     Verdict,
+    belief_reliable,
     demoted,
     judge_hypothesis,
     judge_principle,
+    log_bayes_factor,
     lower_bound,
 )
 
-T = Thresholds(promote_evidence_z=0.0)  # the paper's lines, raw accuracy
+PAPER = Thresholds(test="wilson", promote_evidence_z=0.0)  # the paper's lines, raw accuracy
+T = Thresholds()
+
+
+def _clean(n: int, base_rate: float, observations: int = 50) -> Record:
+    """n clean held-out observations of an AVOID rule whose action otherwise fails at
+    ``base_rate``."""
+    base = (observations * base_rate, observations * (1 - base_rate))
+    record = Record(confidence=0.5, base=base)
+    return attribute(record, Round([(i, True) for i in range(n)]), window=5)
 
 
 @pytest.mark.parametrize(
@@ -35,70 +59,157 @@ def test_piecewise_update(confidence: float, r_a: float, expected: float) -> Non
     assert updated_confidence(confidence, r_a) == pytest.approx(expected)
 
 
-def test_attribute_counts_and_keeps_the_window() -> None:
-    record = Record(confidence=0.5)
-    record = attribute(record, [(1, True), (2, True), (3, False), (4, True)], window=3)
-    assert record.confidence == pytest.approx(0.575)  # r_a = 0.75
+def test_attribute_counts_keeps_the_window_and_measures_reliability() -> None:
+    record = attribute(
+        Record(confidence=0.5),
+        Round([(1, True), (2, True), (3, False), (4, True)], outside=(1, 9)),
+        window=3,
+    )
     assert (record.support, record.contradict) == (3, 1)
     assert record.recent == (True, False, True)
     assert record.evidence == (1, 2, 4)
-    assert attribute(record, [], window=3) is record
+    # Three of four, discounted a little, on a prior worth one observation at one half.
+    assert record.confidence == pytest.approx(record.reliability, abs=1e-6)
+    assert 0.65 < record.confidence < 0.71
+    assert record.base == (1, 9)
+    assert attribute(record, Round(), window=3) is record
 
 
-def test_three_clean_rounds_promote_a_fresh_hypothesis() -> None:
+def test_a_rule_right_sixty_percent_of_the_time_reads_about_sixty() -> None:
+    rng = random.Random(3)
     record = Record(confidence=0.5)
-    verdicts = []
-    for round_ in range(3):
-        record = attribute(record, [(round_, True)], window=5)
-        verdicts.append(judge_hypothesis(record, T))
-    assert verdicts == [Verdict.KEEP, Verdict.KEEP, Verdict.PROMOTE]
-    assert record.confidence == pytest.approx(0.8)
+    for n in range(400):
+        record = attribute(record, Round([(n, rng.random() < 0.6)]), window=5)
+    assert record.confidence == pytest.approx(0.6, abs=0.1)
+    assert judge_hypothesis(record, T) is Verdict.REFUTE
+    # The old gate's update nudges a rule up by rounds that are mostly right: it reads high.
+    paper = Record(confidence=0.5)
+    for n in range(40):
+        verdicts = [(10 * n + i, i < 6) for i in range(10)]
+        paper = attribute(paper, Round(verdicts), 5, paper_update=True)
+    assert paper.confidence > 0.9
 
 
-def test_the_evidence_bound_wants_more_than_a_lucky_streak() -> None:
-    strict = Thresholds()
+def test_old_evidence_weighs_less() -> None:
+    record = Record(confidence=0.5)
+    for n in range(200):
+        record = attribute(record, Round([(n, True)]), window=5, memory=50)
+    for n in range(200, 215):
+        record = attribute(record, Round([(n, False)]), window=5, memory=50)
+    # 200 right then 15 wrong: counted evenly it would still read 0.93.
+    assert record.confidence < 0.8
+    assert record.hits + record.misses < 51
+
+
+@pytest.mark.parametrize(
+    ("base_rate", "clean_needed"),
+    [(0.05, 3), (0.3, 3), (0.5, 6)],
+)
+def test_promotion_is_as_fast_as_the_contrast_allows(base_rate: float, clean_needed: int) -> None:
+    assert judge_hypothesis(_clean(clean_needed - 1, base_rate), T) is Verdict.KEEP
+    assert judge_hypothesis(_clean(clean_needed, base_rate), T) is Verdict.PROMOTE
+
+
+def test_the_figures_the_docstring_gives() -> None:
+    assert math.exp(log_bayes_factor(_clean(3, 0.05), 0.85)) == pytest.approx(1600, rel=0.03)
+    assert math.exp(log_bayes_factor(_clean(3, 0.3), 0.85)) == pytest.approx(24, rel=0.03)
+    assert math.exp(log_bayes_factor(_clean(5, 0.5), 0.85)) == pytest.approx(17, rel=0.03)
+    assert math.exp(log_bayes_factor(_clean(6, 0.5), 0.85)) == pytest.approx(27, rel=0.03)
+    ten = Record(confidence=0.6, hits=6, misses=4)
+    assert belief_reliable(ten, 0.85) < 0.05
+
+
+def test_a_condition_that_changes_nothing_is_never_promoted() -> None:
+    # PREFER on an action that works 95% of the time anyway: nothing to learn.
+    record = _clean(40, base_rate=0.95, observations=200)
+    assert record.confidence > 0.95
+    assert judge_hypothesis(record, T) is Verdict.KEEP
+
+
+def test_the_old_gate_wants_sixteen_clean_observations() -> None:
+    old = Thresholds(test="wilson")
     assert lower_bound(3, 3, 1.64) < 0.85
-    assert judge_hypothesis(Record(confidence=0.9, support=3), strict) is Verdict.KEEP
-    assert judge_hypothesis(Record(confidence=0.9, support=16), strict) is Verdict.PROMOTE
-    assert judge_hypothesis(Record(confidence=0.9, support=15), strict) is Verdict.KEEP
-    # A rule right 70% of the time never clears it, however long it is watched.
+    assert judge_hypothesis(Record(confidence=0.9, support=15), old) is Verdict.KEEP
+    assert judge_hypothesis(Record(confidence=0.9, support=16), old) is Verdict.PROMOTE
     assert (
-        judge_hypothesis(Record(confidence=0.9, support=700, contradict=300), strict)
-        is Verdict.KEEP
+        judge_hypothesis(Record(confidence=0.9, support=700, contradict=300), old) is Verdict.KEEP
     )
     assert lower_bound(5, 10, 0.0) == 0.5
 
 
-def test_accuracy_gates_promotion() -> None:
-    record = Record(confidence=0.9, support=8, contradict=2)  # accuracy 0.8 < 0.85
-    assert judge_hypothesis(record, T) is Verdict.KEEP
+def test_three_clean_rounds_promote_under_the_papers_lines() -> None:
+    record = Record(confidence=0.5)
+    verdicts = []
+    for round_ in range(3):
+        record = attribute(record, Round([(round_, True)]), 5, paper_update=True)
+        verdicts.append(judge_hypothesis(record, PAPER))
+    assert verdicts == [Verdict.KEEP, Verdict.KEEP, Verdict.PROMOTE]
+    assert record.confidence == pytest.approx(0.8)
 
 
-def test_refutation_needs_low_confidence_and_two_contradictions() -> None:
-    assert judge_hypothesis(Record(confidence=0.3, contradict=2), T) is Verdict.REFUTE
-    assert judge_hypothesis(Record(confidence=0.3, contradict=1), T) is Verdict.KEEP
-    assert judge_hypothesis(Record(confidence=0.31, contradict=5), T) is Verdict.KEEP
+def test_refutation_needs_contradictions() -> None:
+    assert judge_hypothesis(Record(confidence=0.3, contradict=2), PAPER) is Verdict.REFUTE
+    assert judge_hypothesis(Record(confidence=0.3, contradict=1), PAPER) is Verdict.KEEP
+    assert judge_hypothesis(Record(confidence=0.31, contradict=5), PAPER) is Verdict.KEEP
+    wrong = Record(confidence=0.25, contradict=3, hits=0, misses=3)
+    assert judge_hypothesis(wrong, T) is Verdict.REFUTE
+    assert judge_hypothesis(Record(confidence=0.25, contradict=1, misses=1), T) is Verdict.KEEP
+
+
+def test_no_better_than_the_base_rate_is_refuted() -> None:
+    # Half right, where the action fails half the time anyway.
+    record = Record(confidence=0.5, base=(25, 25))
+    for n in range(40):
+        record = attribute(record, Round([(n, n % 2 == 0)]), window=5)
+    assert judge_hypothesis(record, T) is Verdict.REFUTE
 
 
 def test_a_stale_principle_is_demoted_by_its_recent_window() -> None:
-    confident = Record(confidence=1.0, support=40, contradict=0)
-    record = confident
-    rounds = 0
+    confident = _clean(40, 0.1)
+    assert judge_principle(confident, T) is Verdict.KEEP
+    record, rounds = confident, 0
     while judge_principle(record, T) is Verdict.KEEP:
-        record = attribute(record, [(rounds, False)], window=T.demote_window)
+        record = attribute(record, Round([(100 + rounds, False)]), window=T.demote_window)
         rounds += 1
     assert rounds == 3  # three contradictions in the last five matches
     # The paper's update alone would need seven rounds to reach the refutation line.
-    slow, paper_rounds = confident, 0
-    while slow.confidence > T.refute_confidence:
-        slow = attribute(slow, [(paper_rounds, False)], window=1000)
+    slow, paper_rounds = Record(confidence=1.0, support=40), 0
+    while slow.confidence > PAPER.refute_confidence:
+        slow = attribute(slow, Round([(paper_rounds, False)]), 1000, paper_update=True)
         paper_rounds += 1
     assert paper_rounds == 7
 
 
-def test_demoted_rule_restarts_below_the_promotion_line() -> None:
+def test_demotion_keeps_the_record_and_bars_promotion_until_it_recovers() -> None:
     record = Record(confidence=0.9, support=40, contradict=3, recent=(True, False, False, False))
-    after = demoted(record, T, initial_confidence=0.5)
+    assert demoted(record, T, initial_confidence=0.5) == record
+    assert judge_hypothesis(record, T) is Verdict.KEEP
+    after = demoted(record, PAPER, initial_confidence=0.5)
     assert after.confidence == 0.5
     assert (after.support, after.contradict, after.recent) == (40, 3, record.recent)
-    assert judge_hypothesis(after, T) is Verdict.KEEP
+
+
+def test_a_consequence_takes_back_a_verdict() -> None:
+    record = attribute(
+        Record(confidence=0.5), Round([(1, True), (2, True), (3, True)], (0, 4)), window=5
+    )
+    # Experience 2 turned out to fail later; 7, outside the condition, did too.
+    back = rejudged(record, [Rejudged(2, True, True, False), Rejudged(7, False, False, True)])
+    assert (back.support, back.contradict) == (2, 1)
+    assert back.evidence == (1, 3)
+    assert back.recent == (True, True, False)
+    assert back.base == (1, 3)
+    assert back.confidence < record.confidence
+    assert rejudged(record, []) is record
+
+
+def test_seeded_and_drafted_records() -> None:
+    vouched = seeded(0.9, observations=20)
+    assert vouched.reliability == pytest.approx(0.9)
+    assert sum(vouched.prior) == pytest.approx(21)
+    assert (vouched.hits, vouched.misses) == (0, 0)  # nothing seen here yet
+    draft = drafted(0.5, seen=(4, 4), outside=(2, 98))
+    assert draft.prior == pytest.approx((2.5, 0.5))
+    assert draft.confidence == pytest.approx(2.5 / 3, abs=1e-6)
+    assert sum(draft.base) == pytest.approx(50)  # scaled to the memory
+    assert judge_hypothesis(draft, T) is Verdict.KEEP  # the draft's own look never promotes it

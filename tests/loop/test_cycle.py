@@ -53,32 +53,50 @@ def test_only_experiences_after_the_draft_count() -> None:
 
 
 def test_promotion_folds_the_supporting_experiences() -> None:
-    rule = held(confidence=0.7, support=15, evidence=(1, 2))
+    rule = held(confidence=0.8, support=2, hits=2.0, base=(2.0, 48.0), evidence=(1, 2))
     (judged,) = judge(
         [rule], [stored(3, False), stored(4, False, blocked=False)], 1, CycleSettings()
     )
     assert judged.verdict is Verdict.PROMOTE
     assert judged.fold == (1, 2, 3)  # what supported it before and in this round
+    # Experience 4 (not blocked, failed) is its action failing outside its condition.
+    assert judged.record.base[0] > rule.record.base[0]
     (unfolded,) = judge([rule], [stored(3, False)], 1, CycleSettings(folding=False))
     assert unfolded.verdict is Verdict.PROMOTE
     assert unfolded.fold == ()
 
 
 def test_principles_fold_what_they_explain_and_demote_when_stale() -> None:
-    principle = held(tier="principle", confidence=1.0, support=20)
+    principle = held(tier="principle", confidence=0.97, support=20, hits=20.0)
     (kept,) = judge([principle], [stored(1, False), stored(2, False)], 1, CycleSettings())
     assert kept.verdict is Verdict.KEEP
     assert kept.fold == (1, 2)
+    assert kept.tried_episode == 0
     stale = [stored(i, True) for i in range(1, 4)]
     (dropped,) = judge([principle], stale, 1, CycleSettings())
     assert dropped.verdict is Verdict.DEMOTE
-    assert dropped.record.confidence == 0.5
+    assert dropped.record.confidence < principle.record.confidence
     (pinned,) = judge(
         [held(tier="principle", confidence=1.0, pinned=True)], stale, 1, CycleSettings()
     )
     assert pinned.verdict is Verdict.KEEP
     (unverified,) = judge([principle], stale, 1, CycleSettings(verification=False))
     assert unverified.verdict is Verdict.KEEP
+
+
+def test_a_late_consequence_rejudges_what_was_judged() -> None:
+    rule = held(tier="principle", confidence=0.9, through=10, support=8, hits=8.0)
+    rule = Held(rule.view, rule.record, 10, False, 0, attributed_from=2)
+    # 5 was judged as a blocked insert that worked (against the rule); it then turned out
+    # to fail, so it supports the rule after all. 1 was never judged by this rule.
+    flipped = Stored(Case(5, "insert", {"blocked": True}, False), False, rejudge=True)
+    before = Stored(Case(1, "insert", {"blocked": True}, False), False, rejudge=True)
+    record = Record(confidence=0.8, support=8, contradict=1, hits=7.0, misses=1.0)
+    rule = Held(rule.view, record, 10, False, 0, attributed_from=2)
+    (judged,) = judge([rule], [before, flipped], 1, CycleSettings())
+    assert (judged.record.support, judged.record.contradict) == (9, 0)
+    assert 5 in judged.record.evidence
+    assert 1 not in judged.record.evidence
 
 
 def test_undecided_hypotheses_expire() -> None:

@@ -62,7 +62,9 @@ def test_nonempty_beats_one_rule_per_value() -> None:
     assert all(w.get("op") != "contains" for w in whens)
     avoid = next(d for d in drafts if d.type == "AVOID")
     assert avoid.when == {"key": "blocked_by", "op": "nonempty"}
-    assert avoid.statement.startswith("Avoid insert while blocked_by is non-empty (")
+    assert avoid.statement == "Avoid insert while blocked_by is non-empty."
+    assert avoid.evidence.startswith("When drafted, 27 of 27 matching insert attempts had failed")
+    assert (avoid.seen, avoid.outside) == ((27, 27), (0, 33))
     assert avoid.expect == "failure"
     assert avoid.actions == ("insert",)
 
@@ -116,9 +118,98 @@ def test_support_threshold() -> None:
 
 
 def test_the_significance_test_holds_at_ten_thousand_experiences() -> None:
-    from service.reflection.induction import _tail
+    from service.reflection.candidates import tail
 
-    assert _tail(5, 5, 0.5) == 0.03125
-    assert _tail(9_000, 10_000, 0.5) < 1e-300  # no overflow on large samples
-    assert _tail(0, 10, 0.3) == 1.0
+    assert tail(5, 5, 0.5) == 0.03125
+    assert tail(9_000, 10_000, 0.5) < 1e-300  # no overflow on large samples
+    assert tail(0, 10, 0.3) == 1.0
     assert InductionDrafter().draft(brief(cases(10_000))) != []
+
+
+def _stacking(n: int, seed: int = 0, layer_two: float = 0.1) -> list[Case]:
+    """A place fails exactly when the box is heavy and the layer is 3 or more; layer 2 is
+    rare, so "heavy and layer >= 2" looks pure enough at first sight."""
+    rng = random.Random(seed)
+    made = []
+    for i in range(n):
+        layer = 2 if rng.random() < layer_two else rng.choice([1, 3, 4, 5])
+        state = {"weight": rng.choice(["heavy", "light"]), "layer": layer, "tint": rng.random()}
+        made.append(Case(i, "place", state, not (state["weight"] == "heavy" and layer >= 3)))
+    return made
+
+
+def test_specific_beats_general_when_general_is_impure() -> None:
+    population = _stacking(200)
+    drafts = InductionDrafter().draft(brief(population, limit=3))
+    avoid = [d for d in drafts if d.expect == "failure"]
+    assert len(avoid) == 1
+    assert canonical(avoid[0].when) == canonical(
+        {
+            "all": [
+                {"key": "weight", "op": "eq", "value": "heavy"},
+                {"key": "layer", "op": "ge", "value": 3},
+            ]
+        }
+    )
+
+
+def test_one_law_seen_in_several_clusters_becomes_one_rule() -> None:
+    population = cases(80)
+    drafter = InductionDrafter()
+    red = [c for c in population if c.state["colour"] == "red"]
+    blue = [c for c in population if c.state["colour"] == "blue"]
+    first = drafter.draft(brief(population, cluster=red))
+    second = drafter.draft(brief(population, cluster=blue))
+    whens = [d.when for d in (*first, *second) if d.expect == "failure"]
+    assert whens == [{"key": "blocked_by", "op": "nonempty"}]
+
+
+def test_a_served_rule_is_not_restated_but_can_be_refined() -> None:
+    from service.reflection.base import Known
+
+    population = _stacking(200)
+    general = Known(
+        ("place",),
+        {
+            "all": [
+                {"key": "weight", "op": "eq", "value": "heavy"},
+                {"key": "layer", "op": "ge", "value": 2},
+            ]
+        },
+        "failure",
+    )
+    refined = InductionDrafter().draft(brief(population, known=[general]))
+    assert [d.when["all"][1]["value"] for d in refined if d.expect == "failure"] == [3]
+    exact = Known(("place",), refined[0].when, "failure")
+    assert [
+        d
+        for d in InductionDrafter().draft(brief(population, known=[exact]))
+        if d.expect == "failure"
+    ] == []
+
+
+def test_a_noisy_law_is_not_split_by_chance() -> None:
+    rng = random.Random(5)
+    made = []
+    for i in range(150):
+        blocked = rng.random() < 0.4
+        state = {"blocked": blocked, "colour": rng.choice(["red", "blue", "green"])}
+        fails = (blocked and rng.random() < 0.9) or (not blocked and rng.random() < 0.05)
+        made.append(Case(i, "insert", state, not fails))
+    drafts = [d for d in InductionDrafter().draft(brief(made, limit=3)) if d.expect == "failure"]
+    assert [d.when for d in drafts] == [{"key": "blocked", "op": "eq", "value": True}]
+
+
+def test_thresholds_on_readings_sit_between_the_values_seen() -> None:
+    rng = random.Random(2)
+    made = []
+    for i in range(120):
+        speed = round(rng.uniform(0, 500), 1)
+        made.append(Case(i, "push", {"speed": speed}, speed <= 300))
+    (avoid,) = [d for d in InductionDrafter().draft(brief(made)) if d.expect == "failure"]
+    assert avoid.when["op"] == "ge"
+    seen = sorted(c.state["speed"] for c in made)
+    below = max(v for v in seen if v <= 300)
+    above = min(v for v in seen if v > 300)
+    assert below < avoid.when["value"] <= above
+    assert len(str(avoid.when["value"])) <= len(str(above)) + 2
