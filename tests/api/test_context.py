@@ -112,3 +112,38 @@ def test_bad_state_is_422(api: Api) -> None:
         assert "state" in response.json()["detail"]
     assert api.get("/v1/spaces/lab/context", params={"k": 99}).status_code == 422
     assert api.get("/v1/spaces/none/context").status_code == 404
+
+
+def test_rules_that_contradict_each_other_are_not_served_side_by_side(api: Api) -> None:
+    api.space("stack")
+    prefer = {
+        "type": "PREFER",
+        "statement": "Place boxes up to layer 2.",
+        "actions": ["place"],
+        "when": {"key": "layer", "op": "le", "value": 2},
+        "confidence": 0.9,
+        "support": 30,
+    }
+    avoid = {
+        "type": "AVOID",
+        "statement": "Do not place heavy boxes from layer 2 up.",
+        "actions": ["place"],
+        "when": {
+            "all": [
+                {"key": "weight", "op": "eq", "value": "heavy"},
+                {"key": "layer", "op": "ge", "value": 2},
+            ]
+        },
+    }
+    assert api.post("/v1/spaces/stack/principles", json=prefer).status_code == 201
+    assert api.post("/v1/spaces/stack/hypotheses", json=avoid).status_code == 201
+
+    def served(state: dict[str, Any]) -> list[str]:
+        params = {"action_type": "place", "state": json.dumps(state)}
+        answer = api.get("/v1/spaces/stack/context", params=params).json()
+        return [r["type"] for r in (*answer["principles"], *answer["hypotheses"])]
+
+    # Both speak of a heavy box on layer 2: the principle, with the stronger evidence, wins.
+    assert served({"weight": "heavy", "layer": 2}) == ["PREFER"]
+    assert served({"weight": "heavy", "layer": 3}) == ["AVOID"]
+    assert served({"weight": "light", "layer": 1}) == ["PREFER"]

@@ -23,7 +23,7 @@ STATE = {
 RULES = [
     ("principle", 0.95, "AVOID", "Do not insert a brick while another brick blocks its slot."),
     ("principle", 0.7, "SEQUENCE", "Insert the green brick before the blue one."),
-    ("hypothesis", 0.5, "PREFER", "Reorient a brick that lies on its side before inserting it."),
+    ("hypothesis", 0.5, "GENERAL", "Reorient a brick that lies on its side before inserting it."),
 ]
 
 

@@ -226,7 +226,9 @@ def test_a_model_that_repeats_known_rules_adds_nothing(api: Api, chat: ChatServe
     report = _consolidate(api)
     assert report["drafted"] == 0
     assert _llm(report)["rejected"].get("repeats_known", 0) >= 1
-    assert len(_hypotheses(api)) == 1
+    # One rule in all (the second batch may have promoted it already).
+    principles = api.get("/v1/spaces/lab/principles").json()["items"]
+    assert len(_hypotheses(api)) + len(principles) == 1
     # The prompt listed the known rule so the model could avoid it.
     assert "Do not insert while another piece blocks the slot." in chat.user_texts()[-1]
 
