@@ -4,31 +4,28 @@ the next cycle, so the loop never overwrites a person's change."""
 
 from __future__ import annotations
 
-import json
 import time
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-from numpy.typing import NDArray
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.db.session import Database
-from service.embedding import Embedder, embedder_for
+from service.embedding import embedder_for
 from service.errors import NotFound
 from service.loop.attribution import drafted
-from service.loop.cycle import CycleSettings, Drafting, Held, Judged, Stored, draft, judge
+from service.loop.cycle import CycleSettings, Drafting, Judged, draft, judge
 from service.loop.rules import fingerprint
 from service.loop.verification import Thresholds, Verdict
-from service.models import ConsolidationReport, Experience, Rule, Space
-from service.operations.common import config_of, new_rule_id, space_for
+from service.models import ConsolidationReport, Rule, Space
+from service.operations.common import new_rule_id, space_for
+from service.operations.cycle_reading import Snapshot, embedding, read
 from service.operations.episodes import collect_episodic
-from service.operations.rules import keep_record, record_change, record_columns, record_of, view
+from service.operations.rules import keep_record, record_change, record_columns
 from service.operations.rules import snapshot as snapshot_of
-from service.reflection.base import Case, Drafter, Known, Usage
+from service.reflection.base import Drafter, Usage
 from service.reflection.chat import ImageLoader
 from service.reflection.registry import drafter_for
 from service.repositories.experiences import ExperienceRepository
@@ -37,7 +34,6 @@ from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceRepository
 from service.schemas.space import SpaceConfig
 
-READ_LIMIT = 20_000
 _CHANGE = {Verdict.PROMOTE: "promote", Verdict.REFUTE: "refute", Verdict.DEMOTE: "demote"}
 
 
@@ -70,64 +66,9 @@ def cycle_settings(config: SpaceConfig) -> CycleSettings:
     )
 
 
-def _case(row: Experience) -> Case:
-    frames = row.observation.get("keyframes") if isinstance(row.observation, dict) else None
-    refs = tuple(
-        str(f["ref"]) for f in frames or () if isinstance(f, dict) and isinstance(f.get("ref"), str)
-    )
-    return Case(
-        id=row.id,
-        action_type=row.action_type,
-        state=row.symbolic_state,
-        success=row.eventual_success,
-        fail_tag=row.fail_tag,
-        text=str(row.action.get("text", "")),
-        keyframes=refs,
-    )
-
-
-def _held(rule: Rule) -> Held:
-    return Held(
-        view=view(rule),
-        record=record_of(rule),
-        attributed_through=rule.attributed_through,
-        pinned=rule.pinned,
-        created_episode=rule.created_episode,
-        attributed_from=rule.attributed_from,
-    )
-
-
-def state_key(state: dict[str, Any]) -> str:
-    return json.dumps(state, sort_keys=True, default=str)
-
-
-@dataclass
-class _Snapshot:
-    """Everything a cycle decides on, as plain data: no session is open while it thinks."""
-
-    space_id: int
-    name: str
-    episode: int
-    surprises: int
-    fresh_after: int
-    newest: int
-    config: SpaceConfig
-    task: dict[str, Any]
-    held: list[Held]
-    versions: dict[str, int]
-    stored: list[Stored]
-    folded: set[int]
-    vectors: dict[str, bytes]
-    fingerprints: frozenset[str]
-    statements: list[str]
-    known: list[Known]
-    rejudged: list[int]
-    read_ms: float
-
-
 @dataclass
 class _Reading:
-    snapshot: _Snapshot
+    snapshot: Snapshot
     judged: list[Judged]
     drafting: Drafting
     usage: Usage
@@ -136,80 +77,7 @@ class _Reading:
     think_ms: float
 
 
-def _read(session: Session, space: Space) -> _Snapshot:
-    started = time.perf_counter()
-    config = config_of(space)
-    rules = RuleRepository(session)
-    # What a cycle attributes is what is served: hypotheses under test, active principles.
-    held_rules = list(rules.served(space.id))
-    oldest = min((r.attributed_through for r in held_rules), default=space.consolidated_through)
-    rows = ExperienceRepository(session).for_cycle(space.id, oldest, READ_LIMIT)
-    vectors: dict[str, bytes] = {}
-    if embedder_for(config.embedder).stored:
-        for row in rows:
-            if row.embedding is not None:
-                vectors.setdefault(state_key(row.symbolic_state), row.embedding)
-    return _Snapshot(
-        space_id=space.id,
-        name=space.name,
-        episode=space.episodes_ended,
-        surprises=space.pending_surprises,
-        fresh_after=space.consolidated_through,
-        newest=max((r.id for r in rows), default=space.consolidated_through),
-        config=config,
-        task=dict(space.task),
-        held=[_held(r) for r in held_rules],
-        versions={r.id: r.version for r in held_rules},
-        stored=[Stored(_case(r), r.surprise, r.rejudge, r.recorded_episode) for r in rows],
-        folded={r.id for r in rows if r.folded},
-        vectors=vectors,
-        fingerprints=frozenset(rules.fingerprints(space.id)),
-        statements=list(rules.statements(space.id)),
-        known=[Known(tuple(r.actions), r.when, r.expect) for r in held_rules],
-        rejudged=[r.id for r in rows if r.rejudge],
-        read_ms=(time.perf_counter() - started) * 1000,
-    )
-
-
-def centred(vectors: NDArray[np.float32]) -> NDArray[np.float32]:
-    """Vectors minus their mean, renormalised. A sentence model gives every state of one task
-    a large shared component (cosine 0.7 to 0.95 between any two), which would put them all
-    in one cluster; without it the differences decide."""
-    if len(vectors) < 2:
-        return vectors
-    shifted = vectors - vectors.mean(axis=0, keepdims=True)
-    norms = np.linalg.norm(shifted, axis=1, keepdims=True)
-    return np.asarray(shifted / np.where(norms == 0, 1.0, norms), dtype=np.float32)
-
-
-def _embedding(
-    embedder: Embedder, known: dict[str, bytes], fresh: dict[int, bytes]
-) -> Callable[[Sequence[Case]], NDArray[np.float32]]:
-    """State vectors, reusing the ones stored with earlier experiences of the same state;
-    new ones are collected in ``fresh`` (by experience id) for the write phase to keep."""
-
-    def embed(cases: Sequence[Case]) -> NDArray[np.float32]:
-        if not embedder.stored:
-            return embedder.states([c.state for c in cases])
-        out = np.zeros((len(cases), embedder.dimensions), dtype=np.float32)
-        missing: list[int] = []
-        for index, case in enumerate(cases):
-            raw = known.get(state_key(dict(case.state)))
-            if raw is not None and len(raw) == 4 * embedder.dimensions:
-                out[index] = np.frombuffer(raw, dtype=np.float32)
-            else:
-                missing.append(index)
-        if missing:
-            computed = embedder.states([cases[i].state for i in missing])
-            for vector, index in zip(computed, missing, strict=True):
-                out[index] = vector
-                fresh[cases[index].id] = vector.astype(np.float32).tobytes()
-        return centred(out) if embedder.centre else out
-
-    return embed
-
-
-def _decide(snapshot: _Snapshot, drafter: Drafter) -> _Reading:
+def _decide(snapshot: Snapshot, drafter: Drafter) -> _Reading:
     started = time.perf_counter()
     settings = cycle_settings(snapshot.config)
     judged = judge(snapshot.held, snapshot.stored, snapshot.episode, settings)
@@ -219,7 +87,7 @@ def _decide(snapshot: _Snapshot, drafter: Drafter) -> _Reading:
     drafting = draft(
         unfolded,
         snapshot.fresh_after,
-        _embedding(embedder_for(snapshot.config.embedder), snapshot.vectors, new_vectors),
+        embedding(embedder_for(snapshot.config.embedder), snapshot.vectors, new_vectors),
         drafter.draft,
         snapshot.task,
         snapshot.statements,
@@ -367,7 +235,7 @@ def run_cycle(
         space = SpaceRepository(session).by_name(space_name)
         if space is None:
             raise NotFound(f"no space {space_name!r}")
-        snapshot = _read(session, space)
+        snapshot = read(session, space)
     drafter = drafter_for(snapshot.config, space_name, load_image)
     reading = _decide(snapshot, drafter)
     write_started = time.perf_counter()
