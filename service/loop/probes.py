@@ -23,7 +23,7 @@ def probe_reason(
         return "its last observation contradicted it"
     idle = clock - tried_episode
     if idle >= after_episodes:
-        return f"not tried for {idle} episodes"
+        return f"not tried for {idle} episode{'' if idle == 1 else 's'}"
     return None
 
 
