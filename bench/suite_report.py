@@ -170,7 +170,6 @@ def plot(summary: dict[str, Any], path: str | Path) -> None:
                     color=colours(n % 10),
                     linestyle=styles[n % len(styles)],
                     linewidth=1.8,
-                    drawstyle="steps-post",
                     label=row,
                 )
             axis.set_title(f"{shape}, {'dense' if dense else 'sparse'} evidence", fontsize=10)
