@@ -3754,7 +3754,7 @@ components:
           maximum: 1000000.0
           minimum: 1.0
           title: Promote Bayes Factor
-          default: 20.0
+          default: 50.0
         refute_belief:
           type: number
           exclusiveMaximum: 1.0

@@ -47,7 +47,7 @@ from bench.synthetic_tasks import Task, generate
 
 # The promotion gate as it was before the verification rewrite, kept as a row to measure the
 # rewrite against. Today it is the default; the rewrite pins the old gate's config here.
-OLD_GATE: Final[dict[str, Any]] = {"promote_evidence_z": 1.64}
+OLD_GATE: Final[dict[str, Any]] = {"promotion_test": "wilson", "promote_evidence_z": 1.64}
 ROWS: Final[dict[str, dict[str, Any]]] = {"default": {}, "old-gate": OLD_GATE}
 RELIABLE: Final = 0.85  # promote_accuracy's default: what a principle must be right about
 COVERS: Final = 0.9

@@ -23,6 +23,8 @@ _TALLIES = (
     ("prior_misses", "0.5"),
     ("base_hits", "0"),
     ("base_misses", "0"),
+    ("alone_hits", "0"),
+    ("alone_misses", "0"),
 )
 
 
@@ -52,6 +54,7 @@ def upgrade() -> None:
     # What rules knew before: their counts become their tallies, their past is not re-judged.
     op.execute(
         "UPDATE rules SET hits = support, misses = contradict, "
+        "alone_hits = support, alone_misses = contradict, "
         "attributed_from = attributed_through, tried_episode = reinforced_episode"
     )
 

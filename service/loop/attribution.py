@@ -54,6 +54,9 @@ class Record:
     prior: tuple[float, float] = PRIOR
     # Outside the rule's condition, same action: (its predicted outcome happened, did not).
     base: tuple[float, float] = (0.0, 0.0)
+    # Inside it, where no other principle explains the outcome: (consistent, not). The test
+    # of whether the condition matters weighs these against ``base``.
+    alone: tuple[float, float] = (0.0, 0.0)
     recent: tuple[bool, ...] = ()
     evidence: tuple[int, ...] = ()
 
@@ -88,6 +91,8 @@ class Round:
 
     verdicts: Sequence[tuple[int, bool]] = ()
     outside: tuple[int, int] = (0, 0)
+    # The verdicts (consistent, not) on the matching experiences no other principle explains.
+    alone: tuple[int, int] | None = None
 
 
 def attribute(
@@ -109,6 +114,16 @@ def attribute(
     outside_hits, outside_misses = new.outside
     fade = keep ** (outside_hits + outside_misses)
     base = (record.base[0] * fade + outside_hits, record.base[1] * fade + outside_misses)
+    alone_hits, alone_misses = (
+        new.alone
+        if new.alone is not None
+        else (
+            sum(ok for _, ok in verdicts),
+            sum(not ok for _, ok in verdicts),
+        )
+    )
+    fade = keep ** (alone_hits + alone_misses)
+    alone = (record.alone[0] * fade + alone_hits, record.alone[1] * fade + alone_misses)
     agreed = [eid for eid, ok in verdicts if ok]
     updated = replace(
         record,
@@ -117,6 +132,7 @@ def attribute(
         hits=hits,
         misses=misses,
         base=base,
+        alone=alone,
         recent=(*record.recent, *(ok for _, ok in verdicts))[-max(window, 1) :],
         evidence=(*record.evidence, *agreed)[-EVIDENCE_KEPT:],
     )
@@ -150,6 +166,7 @@ def rejudged(record: Record, changes: Sequence[Rejudged], paper_update: bool = F
     support, contradict = record.support, record.contradict
     hits, misses = record.hits, record.misses
     base_hits, base_misses = record.base
+    alone_hits, alone_misses = record.alone
     recent = list(record.recent)
     evidence = list(record.evidence)
     for change in changes:
@@ -157,13 +174,19 @@ def rejudged(record: Record, changes: Sequence[Rejudged], paper_update: bool = F
             step = 1.0 if change.now else -1.0
             base_hits, base_misses = max(0.0, base_hits + step), max(0.0, base_misses - step)
             continue
+        # Whether another principle explained it is not known here: the tally of
+        # unexplained cases moves the same way, as long as it has something to move.
         if change.was:
             support, contradict = max(0, support - 1), contradict + 1
             hits, misses = max(0.0, hits - 1.0), misses + 1.0
+            if alone_hits >= 1.0:
+                alone_hits, alone_misses = alone_hits - 1.0, alone_misses + 1.0
             evidence = [eid for eid in evidence if eid != change.id]
         else:
             support, contradict = support + 1, max(0, contradict - 1)
             hits, misses = hits + 1.0, max(0.0, misses - 1.0)
+            if alone_misses >= 1.0:
+                alone_hits, alone_misses = alone_hits + 1.0, alone_misses - 1.0
             evidence.append(change.id)
         for n in range(len(recent) - 1, -1, -1):
             if recent[n] == change.was:
@@ -176,6 +199,7 @@ def rejudged(record: Record, changes: Sequence[Rejudged], paper_update: bool = F
         hits=hits,
         misses=misses,
         base=(base_hits, base_misses),
+        alone=(alone_hits, alone_misses),
         recent=tuple(recent),
         evidence=tuple(evidence[-EVIDENCE_KEPT:]),
     )

@@ -173,43 +173,48 @@ def _round(
     rule: Held,
     index: _Index,
     verdicts: list[tuple[int, bool]],
-    explained: Mapping[str, Sequence[Case]],
+    explained: Mapping[str, Mapping[int, set[str]]],
 ) -> Round:
-    """A rule's verdicts, and its action's outcomes outside its condition: the base rate it is
-    tested against. Outcomes another principle already predicts there are left out of the base
-    (explained away): "insert fails while lying" is measured against inserts that are neither
-    lying nor failing for a reason already known, such as a blocked slot."""
+    """A rule's verdicts; its action's outcomes outside its condition, the base rate it is
+    tested against; and its verdicts on the cases no other principle explains. The test of
+    whether its condition matters compares those with the base rate left when the cases
+    other principles explain are set aside on both sides: "insert fails while lying" is
+    measured on inserts that were not blocked, inside the condition and out."""
     predicted = _predicted(rule.view)
     if predicted is None:
         return Round(verdicts)
+    known = explained.get(predicted, {})
     cases = {case.id: case for case in (index.case(eid) for eid, _ in verdicts)}
     attempts, failures = index.after(rule.view, rule.attributed_through)
     attempts -= len(verdicts)
     failures -= sum(1 for case in cases.values() if not case.success)
-    for case in explained.get(predicted, ()):
-        if case.id <= rule.attributed_through or case.id in cases:
+    for eid, by in known.items():
+        if eid <= rule.attributed_through or eid in cases or not by - {rule.view.id}:
             continue
+        case = index.case(eid)
         if rule.view.actions and case.action_type not in rule.view.actions:
             continue
         attempts -= 1
         failures -= not case.success
+    alone = [ok for eid, ok in verdicts if not known.get(eid, set()) - {rule.view.id}]
+    mine = (sum(alone), len(alone) - sum(alone))
     if predicted == "failure":
-        return Round(verdicts, (failures, attempts - failures))
-    return Round(verdicts, (attempts - failures, failures))
+        return Round(verdicts, (failures, attempts - failures), mine)
+    return Round(verdicts, (attempts - failures, failures), mine)
 
 
 def _explained(
-    held: Sequence[Held], verdicts: Mapping[str, list[tuple[int, bool]]], index: _Index
-) -> dict[str, list[Case]]:
-    """The new experiences some principle predicts each outcome for."""
-    found: dict[str, dict[int, Case]] = {"failure": {}, "success": {}}
+    held: Sequence[Held], verdicts: Mapping[str, list[tuple[int, bool]]]
+) -> dict[str, dict[int, set[str]]]:
+    """For each outcome, the new experiences some principle predicts it for, and which."""
+    found: dict[str, dict[int, set[str]]] = {"failure": {}, "success": {}}
     for rule in held:
         predicted = _predicted(rule.view)
         if rule.view.tier != "principle" or predicted is None:
             continue
         for eid, _ in verdicts[rule.view.id]:
-            found[predicted][eid] = index.case(eid)
-    return {outcome: list(cases.values()) for outcome, cases in found.items()}
+            found[predicted].setdefault(eid, set()).add(rule.view.id)
+    return found
 
 
 def _rejudged(rule: Held, flipped: Sequence[Case]) -> list[Rejudged]:
@@ -242,7 +247,7 @@ def judge(
     flipped = [s.case for s in experiences if s.rejudge]
     episodes = {s.case.id: s.episode for s in experiences}
     verdicts = {rule.view.id: _verdicts(rule, index) for rule in held}
-    explained = _explained(held, verdicts, index)
+    explained = _explained(held, verdicts)
     for rule in held:
         new = _round(rule, index, verdicts[rule.view.id], explained)
         changes = _rejudged(rule, flipped) if flipped else []
@@ -291,6 +296,21 @@ class Drafting:
     retry_after: int | None = None
 
 
+def _with_strays(
+    groups: Sequence[Sequence[int]], pool: Sequence[Stored], min_size: int
+) -> list[list[int]]:
+    """The clusters big enough to reflect on, and the experiences no such cluster took,
+    grouped by their action. States with many features that vary independently rarely land
+    near each other, and a law seen only in strays would otherwise never be drafted."""
+    kept = [list(g) for g in groups if len(g) >= min_size]
+    taken = {i for g in kept for i in g}
+    strays: dict[str, list[int]] = {}
+    for i, stored in enumerate(pool):
+        if i not in taken:
+            strays.setdefault(stored.case.action_type, []).append(i)
+    return kept + [g for g in strays.values() if len(g) >= min_size]
+
+
 def _draft_support(settings: CycleSettings) -> int:
     """A draft needs only a cluster's worth of matching attempts (two by default): it is a
     guess, and only what comes after it counts toward its promotion."""
@@ -328,11 +348,11 @@ def draft(
             rows[key] = len(firsts)
             firsts.append(stored.case)
         inverse.append(rows[key])
-    groups = [
-        g
-        for g in cluster(embed(firsts), settings.cluster_similarity, inverse)
-        if len(g) >= settings.cluster_min_size
-    ]
+    groups = _with_strays(
+        cluster(embed(firsts), settings.cluster_similarity, inverse),
+        pool,
+        settings.cluster_min_size,
+    )
     population = [s.case for s in pool]
     drafts: list[Draft] = []
     used = 0

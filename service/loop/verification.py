@@ -13,14 +13,16 @@ it becomes a principle, both on evidence gathered after it was drafted:
   ``promote_support`` supporting observations and no failing recent window.
 
 How fast that is depends on how much the condition changes the outcome, as it should. With the
-default factor of 20 and a base tally of 50 observations, three clean observations suffice
-where the action otherwise fails 5% of the time (factor about 1,600: a paper cup with hot
-liquid) or 30% (24), and six where it fails half the time (27; five give 17, not yet). The
-old gate asked for a Wilson lower bound at z = 1.64 above 0.85, which needs about 16 clean
-observations whatever the base rate. Under "the condition does not matter" the factor is a
-martingale, so it ever reaches 20 with probability at most 1/20 (Ville's inequality); the
-reliability gate and the support count cut that further, and the synthetic learning suite
-(bench/learning_suite.py) measures the false-promotion rate that results.
+default factor of 50 and a base tally of 50 observations, three clean observations suffice
+where the action otherwise fails 5% of the time (factor about 1,900: a paper cup with hot
+liquid), four where it fails 30% (68; three give 25), and seven where it fails half the time
+(54; six give 32). The old gate asked for a Wilson lower bound at z = 1.64 above 0.85, which
+needs about 16 clean observations whatever the base rate. Under "the condition does not
+matter" the factor is a martingale, so it ever reaches 50 with probability at most 1/50
+(Ville's inequality); the reliability gate and the support count cut that further, and the
+synthetic learning suite (bench/learning_suite.py) measures the false-promotion rate that
+results (a factor of 20 promoted about half again as many false principles there, and no law
+sooner).
 
 Refutation is the mirror: a hypothesis with at least ``refute_contradictions`` contradictions
 is refuted when its confidence falls to ``refute_confidence``, when the posterior probability
@@ -59,7 +61,7 @@ class Thresholds:
     demote_window: int = 5
     demote_contradictions: int = 3
     test: Literal["bayes", "wilson"] = "bayes"
-    promote_bayes_factor: float = 20.0
+    promote_bayes_factor: float = 50.0
     refute_belief: float = 0.05
     # The old gate: the accuracy's Wilson lower bound at this many standard errors must clear
     # promote_accuracy (0: the raw accuracy, as the paper compares it).
@@ -78,7 +80,8 @@ def lower_bound(successes: int, total: int, z: float) -> float:
 
 
 def log_bayes_factor(record: Record, accuracy: float, vouched: bool = False) -> float:
-    """log of P(hits, misses | reliable) / P(hits, misses | the condition does not matter).
+    """log of P(evidence | reliable) / P(evidence | the condition does not matter), on the
+    matching cases no other principle explains (``Record.alone``) against the base rate.
 
     Only what was observed after the rule was drafted counts, unless ``vouched``: then what
     its prior holds beyond a fresh rule's (an operator's or an import's word, the drafter's
@@ -89,7 +92,7 @@ def log_bayes_factor(record: Record, accuracy: float, vouched: bool = False) -> 
     its action outside its condition has no base to differ from; it is then compared with
     "q below accuracy" (Uniform[0, accuracy]) instead, which only long clean runs overcome.
     """
-    s, c = record.hits, record.misses
+    s, c = record.alone
     if vouched:
         s += max(0.0, record.prior[0] - PRIOR[0])
         c += max(0.0, record.prior[1] - PRIOR[1])
@@ -181,6 +184,7 @@ def demoted(record: Record, t: Thresholds, initial_confidence: float) -> Record:
         misses=record.misses,
         prior=record.prior,
         base=record.base,
+        alone=record.alone,
         recent=record.recent,
         evidence=record.evidence,
     )

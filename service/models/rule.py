@@ -50,6 +50,9 @@ class Rule(Base):
     prior_misses: Mapped[float] = mapped_column(Float, default=0.5)
     base_hits: Mapped[float] = mapped_column(Float, default=0.0)
     base_misses: Mapped[float] = mapped_column(Float, default=0.0)
+    # Inside the condition, where no other principle explains the outcome.
+    alone_hits: Mapped[float] = mapped_column(Float, default=0.0)
+    alone_misses: Mapped[float] = mapped_column(Float, default=0.0)
     evidence_ids: Mapped[list[Any]]
     # The outcomes (consistent or not) of the last matching experiences, newest last.
     recent: Mapped[list[Any]]

@@ -117,6 +117,7 @@ def record_of(rule: Rule) -> Record:
         misses=rule.misses,
         prior=(rule.prior_hits, rule.prior_misses),
         base=(rule.base_hits, rule.base_misses),
+        alone=(rule.alone_hits, rule.alone_misses),
         recent=tuple(bool(x) for x in rule.recent),
         evidence=tuple(int(x) for x in rule.evidence_ids),
     )
@@ -132,6 +133,7 @@ def keep_record(rule: Rule, record: Record) -> None:
     rule.hits, rule.misses = record.hits, record.misses
     rule.prior_hits, rule.prior_misses = record.prior
     rule.base_hits, rule.base_misses = record.base
+    rule.alone_hits, rule.alone_misses = record.alone
     rule.recent, rule.evidence_ids = list(record.recent), list(record.evidence)
 
 
@@ -147,6 +149,8 @@ def record_columns(record: Record) -> dict[str, Any]:
         "prior_misses": record.prior[1],
         "base_hits": record.base[0],
         "base_misses": record.base[1],
+        "alone_hits": record.alone[0],
+        "alone_misses": record.alone[1],
         "recent": list(record.recent),
         "evidence_ids": list(record.evidence),
     }
@@ -328,6 +332,7 @@ def update(
             held,
             hits=0.0,
             misses=0.0,
+            alone=(0.0, 0.0),
             prior=(rule.confidence * weight, (1.0 - rule.confidence) * weight),
         )
         keep_record(rule, reseeded)

@@ -228,6 +228,9 @@ def conditions_for(key: str, values: Iterable[Any], column: Column | None) -> li
             scalars.append(value)
     for value, _ in Counter(scalars).most_common(MAX_VALUES):
         found.append({"key": key, "op": "eq", "value": value})
+        if isinstance(value, str):
+            # "Everything but" reads as one rule where a value is the exception.
+            found.append({"key": key, "op": "ne", "value": value})
     distinct = sorted(set(numbers))
     if len(distinct) > MAX_VALUES:
         # Readings that rarely repeat: values spread over the range the cluster shows.

@@ -20,13 +20,19 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from itertools import combinations
 
+from scipy.special import betaincc
+
 from service.loop.rules import fingerprint, statement_key
 from service.reflection import wording
 from service.reflection.base import Brief, Case, Draft, Usage
 from service.reflection.candidates import Candidate, Scorer, conditions_for, features, tail
 
 PAIR_POOL = 10
-COVERING_ROUNDS = 2
+# A rule widened beyond one already chosen must be right in this many of the cases it adds.
+WIDENING_SUPPORT = 2
+COVERING_ROUNDS = 3
+# How likely a draft's purity must be to reach the one promotion asks for.
+PLAUSIBLE = 0.2
 # The attempts a condition leaves out must differ from those it matches by this much.
 SEPARATION = 0.25
 # Only the unusual outcome of an action is news: a PREFER speaks of an action that fails at
@@ -41,6 +47,7 @@ _SPECIFICITY = {
     "nonempty": 0,
     "exists": 0,
     "eq": 1,
+    "ne": 2,
     "le": 1,
     "ge": 1,
     "in": 2,
@@ -49,13 +56,22 @@ _SPECIFICITY = {
 
 
 class _Taken:
-    """A condition already chosen or served, for the restatement test: the cases it matches,
-    whether it predicts failure, and how pure its outcome is there."""
+    """A condition already chosen or served, for the restatement tests: the cases it matches,
+    whether it predicts failure, and how often it is wrong there (``slip``, smoothed by half
+    a case each way, so a rule right 3 times in 3 is not taken to be never wrong)."""
 
-    __slots__ = ("failing", "matched", "purity")
+    __slots__ = ("failing", "matched", "slip")
 
-    def __init__(self, matched: int, failing: bool, purity: float) -> None:
-        self.matched, self.failing, self.purity = matched, failing, purity
+    def __init__(self, matched: int, failing: bool, n: int, wrong: int) -> None:
+        self.matched, self.failing = matched, failing
+        self.slip = (wrong + 0.5) / (n + 1)
+
+
+def _plausibly_pure(right: int, n: int, purity: float) -> bool:
+    """Whether a condition right ``right`` times in ``n`` may well be right at least ``purity``
+    of the time: a draft only has to be plausible (90% laws seen 4 times in 5 are drafted),
+    verification decides; one clearly below it (72 in 100) is not drafted."""
+    return n > 0 and float(betaincc(right + 0.5, n - right + 0.5, purity)) >= PLAUSIBLE
 
 
 def _within(narrow: Candidate, wide: Candidate) -> bool:
@@ -63,7 +79,9 @@ def _within(narrow: Candidate, wide: Candidate) -> bool:
 
 
 def _as_taken(candidate: Candidate) -> _Taken:
-    return _Taken(candidate.matched, candidate.failing, candidate.purity)
+    n = candidate.n
+    right = candidate.failed if candidate.failing else n - candidate.failed
+    return _Taken(candidate.matched, candidate.failing, n, n - right)
 
 
 class InductionDrafter:
@@ -115,12 +133,15 @@ class InductionDrafter:
         total = len(population)
         total_failed = sum(1 for c in population if not c.success)
         everything = Candidate((), (1 << total) - 1, total_failed)
-        # Without a condition only failure is news: an action that usually works is the default.
-        if total_failed * 2 > total and self._accepts(everything, total, total_failed, brief):
-            return [self._write(action, everything, total, total_failed)]
         member_ids = self._scorer.bits(population, {c.id for c in members})
         singles = self._singles(members, population)
-        tried = [(c, ALPHA) for c in singles]
+        # Without a condition only failure is news: an action that usually works is the default.
+        tried = [(everything, ALPHA)] if total_failed * 2 > total else []
+        # Every feature tried is a chance to be fooled: each must clear its share (Bonferroni,
+        # by feature: the conditions on one feature, thresholds above all, are nested, not
+        # independent chances).
+        keys = {c.conditions[0]["key"] for c in singles}
+        tried += [(c, ALPHA / max(1, len(keys))) for c in singles]
         tried += self._pairs(singles, population, total_failed, brief)
         taken = self._taken_for(population, action, brief)
         failures = self._scorer.failures(population)
@@ -136,7 +157,8 @@ class InductionDrafter:
         news = total_failed >= NEWS * total
         for round_ in range(1 + COVERING_ROUNDS):
             found = self._found(tried, uncovered, failures, news, brief, member_ids)
-            fresh = self._select(found, [*taken, *map(_as_taken, chosen)], population)
+            known = [*taken, *map(_as_taken, chosen)]
+            fresh = self._select(found, known, population, brief.min_purity)
             if round_ and not fresh:
                 break
             chosen = [c for c in chosen if not any(_within(f, c) for f in fresh)] + fresh
@@ -174,7 +196,10 @@ class InductionDrafter:
             if n < brief.min_support or (not failing and not news):
                 continue  # success is no news for an action that usually works
             for candidate, alpha in tried:
-                if candidate.failing != failing or candidate.purity < brief.min_purity:
+                if candidate.failing != failing:
+                    continue
+                right = candidate.failed if failing else candidate.n - candidate.failed
+                if not _plausibly_pure(right, candidate.n, brief.min_purity):
                     continue
                 if not candidate.matched & member_ids & rest:
                     continue
@@ -185,23 +210,50 @@ class InductionDrafter:
         return found
 
     def _select(
-        self, found: list[Candidate], taken: Sequence[_Taken], population: Sequence[Case]
+        self,
+        found: list[Candidate],
+        taken: Sequence[_Taken],
+        population: Sequence[Case],
+        purity: float,
     ) -> list[Candidate]:
-        """The most general of the candidates, none restating or over-widening another."""
+        """For each outcome, the most general candidate that restates and over-widens no rule
+        already chosen or served; or, where a narrower candidate is a real refinement of it
+        (so the general one is impure), the most general such refinement in its place. One
+        per outcome and round: the next round looks among what it leaves unexplained."""
         chosen: list[Candidate] = []
-        for candidate in sorted(found, key=self._generality):
-            others = (*taken, *map(_as_taken, chosen))
-            if any(
-                self._restates(candidate, other, population)
-                or self._overreaches(candidate, other, population)
-                for other in others
-            ):
-                continue
-            # Not a restatement, so where it lies inside a chosen condition it is a real
-            # refinement of it: the general one is impure, the narrow one takes its place.
-            chosen = [c for c in chosen if not _within(candidate, c)]
-            chosen.append(candidate)
+        ordered = sorted(found, key=lambda c: self._worth(c, purity))
+        for failing in (True, False):
+            side = [c for c in ordered if c.failing == failing]
+            best = next((c for c in side if self._new(c, taken, population)), None)
+            while best is not None:
+                general = best
+                best = next((c for c in side if self._refines(c, general, taken, population)), None)
+                if best is None:
+                    chosen.append(general)
         return chosen
+
+    def _refines(
+        self,
+        candidate: Candidate,
+        general: Candidate,
+        taken: Sequence[_Taken],
+        population: Sequence[Case],
+    ) -> bool:
+        return (
+            candidate is not general
+            and _within(candidate, general)
+            and self._new(candidate, taken, population)
+            and not self._restates(candidate, _as_taken(general), population)
+        )
+
+    def _new(
+        self, candidate: Candidate, taken: Sequence[_Taken], population: Sequence[Case]
+    ) -> bool:
+        return not any(
+            self._restates(candidate, other, population)
+            or self._overreaches(candidate, other, population)
+            for other in taken
+        )
 
     def _singles(self, members: Sequence[Case], population: Sequence[Case]) -> list[Candidate]:
         found: list[Candidate] = []
@@ -256,7 +308,7 @@ class InductionDrafter:
                     continue
                 failed = (matched & failures).bit_count()
                 failing = rule.expect == "failure"
-                taken.append(_Taken(matched, failing, (failed if failing else n - failed) / n))
+                taken.append(_Taken(matched, failing, n, n - failed if failing else failed))
             self._taken[key] = taken
         return taken
 
@@ -275,11 +327,12 @@ class InductionDrafter:
         against = n - failed if candidate.failing else failed
         # Under "the narrow rule adds nothing" the left-out cases hold the other rule's
         # counter-examples at its own rate; far more of them there makes it a refinement.
-        return against == 0 or tail(against, n, 1 - other.purity) >= ALPHA
+        return against == 0 or tail(against, n, other.slip) >= ALPHA
 
     def _overreaches(self, candidate: Candidate, other: _Taken, population: Sequence[Case]) -> bool:
         """Whether ``candidate`` widens ``other`` to cases where its prediction holds
-        significantly less often: an over-general restatement of a rule already chosen."""
+        significantly less often, or to cases where nothing has shown it to hold yet: an
+        over-general restatement of a rule already chosen."""
         if candidate.failing != other.failing:
             return False
         if candidate.matched & other.matched != other.matched or candidate.matched == other.matched:
@@ -288,28 +341,44 @@ class InductionDrafter:
         n = extra.bit_count()
         failed = (extra & self._scorer.failures(population)).bit_count()
         against = n - failed if candidate.failing else failed
-        return against > 0 and tail(against, n, 1 - other.purity) < ALPHA
+        if n - against < WIDENING_SUPPORT:
+            return True  # nothing yet shows the widening holds: it adds only a guess
+        return against > 0 and tail(against, n, other.slip) < ALPHA
 
     @staticmethod
     def _accepts(
         candidate: Candidate, total: int, total_failed: int, brief: Brief, alpha: float = ALPHA
     ) -> bool:
         n = candidate.n
-        if n < brief.min_support or candidate.purity < brief.min_purity:
+        if n < brief.min_support:
+            return False
+        failing = candidate.failing
+        hits = candidate.failed if failing else n - candidate.failed
+        if not _plausibly_pure(hits, n, brief.min_purity):
             return False
         rest = total - n
         if not candidate.conditions:
-            return True
+            return tail(hits, n, 0.5) < alpha  # it fails more often than not, clearly
         if rest == 0:
             return False  # the condition always holds here: say it without one
-        failing = candidate.failing
         rest_failed = total_failed - candidate.failed
-        rest_rate = rest_failed / rest if failing else (rest - rest_failed) / rest
-        if rest_rate > candidate.purity - SEPARATION:
+        rest_hits = rest_failed if failing else rest - rest_failed
+        if rest_hits / rest > candidate.purity - SEPARATION:
             return False
-        base = total_failed / total if failing else 1 - total_failed / total
-        hits = candidate.failed if failing else n - candidate.failed
-        return tail(hits, n, base) < alpha
+        # Against the attempts it leaves out (their rate smoothed by half an attempt each way):
+        # how unlikely its outcome is if the condition made no difference.
+        return tail(hits, n, (rest_hits + 0.5) / (rest + 1)) < alpha
+
+    @staticmethod
+    def _worth(candidate: Candidate, purity: float) -> tuple[int, float, int, str]:
+        """Fewer conditions first; then the more attempts it is likely right about (attempts
+        matched times the chance its purity reaches ``purity``), so a threshold that already
+        let one counter-example in does not win by a case over one that let none in."""
+        n = candidate.n
+        right = candidate.failed if candidate.failing else n - candidate.failed
+        likely = n * float(betaincc(right + 0.5, n - right + 0.5, purity)) if n else 0.0
+        order = InductionDrafter._generality(candidate)
+        return (order[0], -round(likely, 9), order[2], order[3])
 
     @staticmethod
     def _generality(candidate: Candidate) -> tuple[int, int, int, str]:

@@ -20,6 +20,8 @@ def describe(condition: Mapping[str, Any]) -> str:
         if value is None:
             return f"{key} is null"
         return f"{key} is {value!r}" if isinstance(value, str) else f"{key} is {value:g}"
+    if op == "ne":
+        return f"{key} is not {value!r}"
     if op == "le":
         return f"{key} is at most {value:g}"
     if op == "ge":

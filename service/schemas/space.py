@@ -77,7 +77,7 @@ class SpaceConfig(Strict):
         "confidence, the measured reliability, clear promote_accuracy; wilson: the old gate, "
         "the paper's confidence update and a Wilson bound at promote_evidence_z",
     )
-    promote_bayes_factor: float = Field(default=20.0, ge=1, le=1e6)
+    promote_bayes_factor: float = Field(default=50.0, ge=1, le=1e6)
     refute_belief: float = Field(default=0.05, ge=0, lt=1)
     reliability_memory: int = Field(
         default=50, ge=2, le=100_000, description="Observations a rule's reliability spans"

@@ -103,7 +103,7 @@ def test_old_evidence_weighs_less() -> None:
 
 @pytest.mark.parametrize(
     ("base_rate", "clean_needed"),
-    [(0.05, 3), (0.3, 3), (0.5, 6)],
+    [(0.05, 3), (0.3, 4), (0.5, 7)],
 )
 def test_promotion_is_as_fast_as_the_contrast_allows(base_rate: float, clean_needed: int) -> None:
     assert judge_hypothesis(_clean(clean_needed - 1, base_rate), T) is Verdict.KEEP
@@ -111,11 +111,11 @@ def test_promotion_is_as_fast_as_the_contrast_allows(base_rate: float, clean_nee
 
 
 def test_the_figures_the_docstring_gives() -> None:
-    assert math.exp(log_bayes_factor(_clean(3, 0.05), 0.85)) == pytest.approx(1600, rel=0.03)
-    assert math.exp(log_bayes_factor(_clean(3, 0.3), 0.85)) == pytest.approx(24, rel=0.03)
-    assert math.exp(log_bayes_factor(_clean(5, 0.5), 0.85)) == pytest.approx(17, rel=0.03)
-    assert math.exp(log_bayes_factor(_clean(6, 0.5), 0.85)) == pytest.approx(27, rel=0.03)
-    ten = Record(confidence=0.6, hits=6, misses=4)
+    assert math.exp(log_bayes_factor(_clean(3, 0.05), 0.85)) == pytest.approx(1900, rel=0.03)
+    assert math.exp(log_bayes_factor(_clean(3, 0.3), 0.85)) == pytest.approx(25, rel=0.03)
+    assert math.exp(log_bayes_factor(_clean(5, 0.5), 0.85)) == pytest.approx(18.5, rel=0.03)
+    assert math.exp(log_bayes_factor(_clean(6, 0.5), 0.85)) == pytest.approx(32, rel=0.03)
+    ten = Record(confidence=0.6, hits=6, misses=4, alone=(6, 4))
     assert belief_reliable(ten, 0.85) < 0.05
 
 

@@ -53,7 +53,9 @@ def test_only_experiences_after_the_draft_count() -> None:
 
 
 def test_promotion_folds_the_supporting_experiences() -> None:
-    rule = held(confidence=0.8, support=2, hits=2.0, base=(2.0, 48.0), evidence=(1, 2))
+    rule = held(
+        confidence=0.8, support=2, hits=2.0, alone=(2.0, 0.0), base=(2.0, 48.0), evidence=(1, 2)
+    )
     (judged,) = judge(
         [rule], [stored(3, False), stored(4, False, blocked=False)], 1, CycleSettings()
     )

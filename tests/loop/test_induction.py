@@ -69,8 +69,13 @@ def test_nonempty_beats_one_rule_per_value() -> None:
     assert avoid.actions == ("insert",)
 
 
-def test_no_draft_when_nothing_separates_the_outcome() -> None:
-    assert InductionDrafter().draft(brief(cases(60, rule="coin"))) == []
+def test_coin_flips_are_rarely_drafted() -> None:
+    # Outcomes that nothing decides: a draft is a chance split, which the tests against the
+    # rest of the attempts (Bonferroni by feature) let through in few populations of 60.
+    drafted = sum(
+        bool(InductionDrafter().draft(brief(cases(60, seed, "coin")))) for seed in range(50)
+    )
+    assert drafted <= 8
 
 
 def test_a_pair_only_when_no_single_condition_is_pure() -> None:
