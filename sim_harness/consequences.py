@@ -1,0 +1,55 @@
+"""Which earlier step of an episode a brick step's outcome is blamed on, as the robot that ran
+it would report it (``caused_by``), so the service can judge actions on what came of them.
+
+- An insert of a brick in hand, and putting it down again, are caused by the pick that put it
+  there: what becomes of the brick next is the pick's outcome too. An insert that fails
+  because the brick lies on its side is the planner's slip, not the pick's: the pick is not
+  blamed for that one.
+- A failure blocked by bricks in the board (an insert, or a lift out of the board) blames the
+  inserts that put those bricks there in this episode: they went in too early.
+- Taking a brick out of the board again is caused by the insert that put it in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class Blame:
+    """One episode's bookkeeping: the step (client id) that last picked and last inserted
+    each brick."""
+
+    picked: dict[str, str] = field(default_factory=dict)
+    inserted: dict[str, str] = field(default_factory=dict)
+
+    def causes(
+        self, action_type: str, color: str, state: Mapping[str, Any], success: bool
+    ) -> list[str]:
+        """The client ids this step's outcome is blamed on (none, most of the time)."""
+        found: list[str] = []
+        turned = action_type == "insert" and state.get("target_orientation") == "lying"
+        if action_type in ("insert", "putdown") and color in self.picked and not turned:
+            found.append(self.picked[color])
+        if action_type == "pick" and state.get("target_location") == "board":
+            if success and color in self.inserted:
+                found.append(self.inserted[color])
+        if not success:
+            for blocker in state.get("target_blocked_by_colors") or ():
+                if blocker in self.inserted:
+                    found.append(self.inserted[blocker])
+        return list(dict.fromkeys(found))
+
+    def note(self, client_id: str, action_type: str, color: str, success: bool) -> None:
+        """Remember what this step did to its brick."""
+        if not success:
+            return
+        if action_type == "pick":
+            self.picked[color] = client_id
+        elif action_type == "insert":
+            self.inserted[color] = client_id
+            self.picked.pop(color, None)
+        elif action_type == "putdown":
+            self.picked.pop(color, None)

@@ -1,0 +1,29 @@
+"""The brick harness's consequence links."""
+
+from __future__ import annotations
+
+from sim_harness.consequences import Blame
+
+
+def test_a_blocked_insert_blames_the_insert_in_the_way_and_its_pick() -> None:
+    blame = Blame()
+    assert blame.causes("pick", "green", {"target_location": "table"}, True) == []
+    blame.note("s0", "pick", "green", True)
+    assert blame.causes("insert", "green", {"target_orientation": "upright"}, True) == ["s0"]
+    blame.note("s1", "insert", "green", True)
+    blame.note("s2", "pick", "red", True)
+    state = {"target_blocked_by_colors": ["green"], "target_orientation": "upright"}
+    assert blame.causes("insert", "red", state, False) == ["s2", "s1"]
+    # Lifting green out again is caused by the insert that put it in.
+    board = {"target_location": "board", "target_blocked_by_colors": []}
+    assert blame.causes("pick", "green", board, True) == ["s1"]
+
+
+def test_a_lying_insert_does_not_blame_the_pick() -> None:
+    blame = Blame()
+    blame.note("s0", "pick", "blue", True)
+    lying = {"target_orientation": "lying", "target_blocked_by_colors": []}
+    assert blame.causes("insert", "blue", lying, False) == []
+    assert blame.causes("putdown", "blue", {}, True) == ["s0"]
+    blame.note("s1", "putdown", "blue", True)
+    assert blame.causes("insert", "blue", {"target_orientation": "upright"}, False) == []
