@@ -14,9 +14,10 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
+from physmem_client.chat import BadReply, Endpoint, EndpointUnavailable, complete
+
 from service.loop.rules import fingerprint, statement_key
 from service.reflection.base import Brief, Case, Draft, Drafter, DraftFailed, Usage
-from service.reflection.chat_client import BadReply, Endpoint, EndpointUnavailable, complete
 from service.reflection.parsing import Rejected, Vocabulary, read_draft, read_reply
 from service.reflection.prompting import image_part, messages, samples, user_text
 from service.schemas.space import OpenAIReflection

@@ -14,9 +14,9 @@ import re
 from collections.abc import Sequence
 from typing import Any
 
+from physmem_client.chat import Endpoint, complete
 from physmem_client.prompt import compose
 
-from service.reflection.chat_client import Endpoint, complete
 from sim_harness.bricks.env import ACTION_MENU, PLANNER_TASK
 from sim_harness.memory import Memory
 

@@ -3,6 +3,7 @@
 Timeouts, retries with exponential backoff (honouring ``Retry-After``) on 429, 5xx and
 transport errors, and a process-wide cap on concurrent requests per endpoint. It knows nothing
 of rules: it sends messages and gives back the text, the finish reason and the token usage.
+The service's `openai` drafter and a planner built on a chat model both use it.
 """
 
 from __future__ import annotations
