@@ -10,10 +10,13 @@ planner trusts it.
   as they are: each votes for its own outcome, weighted by similarity.
 - ``token``: the full history of the last episodes in the context: every past step with the
   same action text votes.
-- ``reflexion``: after each episode a free-form reflection on it (its most common failure, or
-  what worked); the last three are applied unverified.
-- ``physmem`` and its ablations: the service's context before each decision.
+- ``reflexion``: after each episode a reflection on it, as a model would write it: the full
+  condition of its most common failure (or of what worked); the last three are applied
+  unverified.
+- ``physmem`` and its ablations: the service's context for each state a decision's candidates
+  act in, read once per distinct state within an episode.
 - ``principles``: a fixed set of prior principles, imported once and never tested.
+- ``oracle-rules``: the true laws of the task, imported the same way: the upper bound.
 """
 
 from __future__ import annotations
@@ -28,10 +31,13 @@ from typing import Any
 
 from physmem_client import MemoryClient
 from physmem_client.models import Action as WireAction
-from physmem_client.models import Experience, Outcome, TaskCard, Transfer
+from physmem_client.models import Context, Experience, Outcome, ServedRule, TaskCard, Transfer
 from physmem_client.predicates import compile_predicate
 
 PRIOR_PRINCIPLES = Path(__file__).parent / "data" / "prior_principles.json"
+ORACLE_RULES = Path(__file__).parent / "data" / "oracle_rules.json"
+# Conditions that serve a fixed set of rules, imported once, never tested nor changed.
+FIXED_RULES = {"principles": PRIOR_PRINCIPLES, "oracle-rules": ORACLE_RULES}
 TASK = TaskCard(
     name="brick-insertion",
     description="Insert every brick into its slot in the board; some bricks block others.",
@@ -47,7 +53,7 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "no-folding": {"folding": False},
     "no-episodic": {"episodic": False},
 }
-CONDITIONS = ("none", "direct", "token", "reflexion", *ABLATIONS, "principles")
+CONDITIONS = ("none", "direct", "token", "reflexion", *ABLATIONS, *FIXED_RULES)
 WORDS_PER_TOKEN = 0.75
 
 
@@ -77,29 +83,52 @@ class Step:
     applied: tuple[tuple[str, str], ...] = ()  # (tier, rule id) of the rules that were used
 
 
+# What a decision offers: each candidate action's text, the state it would act in, and (for a
+# pick off the table) the state the insert after it would act in.
+Candidate = tuple[str, dict[str, Any], dict[str, Any] | None]
+
+
 class Memory:
     """No memory: the base of every condition."""
 
     name = "none"
-    context: Any = None  # the service's context, for memories that have one
 
     def begin(self, episode: str) -> None:
         return None
 
-    def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
+    def votes(
+        self,
+        action_type: str,
+        action_text: str,
+        state: Mapping[str, Any],
+        seen: Mapping[str, Any] | None = None,
+    ) -> list[Vote]:
+        """What memory says of an action in ``state``: retrieval uses the state as the robot
+        records it; the planner applies what it gets to ``seen``, the state as it reads it
+        (the same unless it misreads)."""
         return []
 
-    def prompt_text(self) -> str:
-        """Memory as a language-model planner reads it."""
+    def prompt_text(self, candidates: Sequence[Candidate]) -> str:
+        """Memory as the prompt of a decision among ``candidates`` would carry it."""
         return ""
 
+    def decision_context(self, candidates: Sequence[Candidate]) -> Context | None:
+        """The service's context for a decision, for memories that have one."""
+        return None
+
     def served(self) -> list[tuple[str, str, dict[str, Any]]]:
-        """The rules served right now: (tier, id, when); empty for memories without rules."""
+        """The rules served to this episode's decisions so far: (tier, id, when); empty for
+        memories without rules."""
         return []
 
     def decided(self) -> None:
         """One decision is over (memories that gather per decision start again)."""
         return None
+
+    def learned(self) -> list[dict[str, Any]]:
+        """The principles memory holds at the end of a run, for the results; empty for
+        memories without rules."""
+        return []
 
     def observe(self, step: Step) -> None:
         return None
@@ -188,8 +217,40 @@ class _Recorded(Memory):
         self.client.close()
 
 
+def _state_key(action_type: str, state: Mapping[str, Any]) -> tuple[str, str]:
+    return action_type, json.dumps(state, sort_keys=True, separators=(",", ":"))
+
+
+def _block(principles: Sequence[ServedRule], hypotheses: Sequence[ServedRule]) -> str:
+    """The memory section of a prompt, in the shape of the service's ``prompt_block``."""
+    parts = []
+    if principles:
+        rows = [
+            f"{n}. [{round(r.confidence * 100)}%] [{r.type}] {r.statement}"
+            for n, r in enumerate(principles, 1)
+        ]
+        parts.append("## Learned Principles (Apply these!)\n\n" + "\n".join(rows))
+    if hypotheses:
+        rows = [f"{n}. [TESTING] {r.statement}" for n, r in enumerate(hypotheses, 1)]
+        parts.append("## Hypotheses (Consider but verify)\n\n" + "\n".join(rows))
+    return "\n\n".join(parts) + ("\n" if parts else "")
+
+
+@dataclass(frozen=True)
+class _Read:
+    """One context answer, and its rules compiled for the planner's votes."""
+
+    context: Context
+    rules: tuple[_Rule, ...]
+
+
 class PhysMem(_Recorded):
-    """The service's memory: the context before each decision, a cycle after each episode."""
+    """The service's memory: for every state a decision's candidates act in, the context the
+    service serves for that state (its top k are the rules relevant to it); a cycle after
+    every ``cycle_every`` episodes that held a surprise.
+
+    Rules change only when a cycle runs or an episode ends, both between episodes, so a
+    state's answer is read once per episode and kept until the episode is over."""
 
     def __init__(
         self,
@@ -205,27 +266,73 @@ class PhysMem(_Recorded):
         self.cycle_every = cycle_every
         self._since_cycle = 0
         self._surprised = False
-        self._rules: list[_Rule] = []
-        self._served: list[tuple[str, str, dict[str, Any]]] = []
-        self._block = ""
+        self._reads: dict[tuple[str, str], _Read] = {}
+        self._served: dict[str, tuple[str, str, dict[str, Any]]] = {}
+        self.context_reads = 0  # answers fetched from the service over the whole run
 
     def begin(self, episode: str) -> None:
-        # Rules change only when a cycle runs, and the harness runs cycles between episodes:
-        # one read per episode serves the planner what one per decision would.
-        context = self.client.context()
-        self._served = [(r.tier, r.id, r.when) for r in (*context.principles, *context.hypotheses)]
-        self._rules = [_rule(r) for r in (*context.principles, *context.hypotheses)]
-        self._block = context.prompt_block
-        self.context = context
+        self._reads = {}
+        self._served = {}
+
+    def read(self, action_type: str, state: Mapping[str, Any]) -> _Read:
+        """The service's context for an action in a state, fetched once per episode."""
+        key = _state_key(action_type, state)
+        found = self._reads.get(key)
+        if found is None:
+            context = self.client.context(action_type=action_type, state=state)
+            rules = tuple(_rule(r) for r in (*context.principles, *context.hypotheses))
+            found = self._reads[key] = _Read(context, rules)
+            self.context_reads += 1
+        for rule in (*found.context.principles, *found.context.hypotheses):
+            self._served.setdefault(rule.id, (rule.tier, rule.id, rule.when))
+        return found
+
+    def votes(
+        self,
+        action_type: str,
+        action_text: str,
+        state: Mapping[str, Any],
+        seen: Mapping[str, Any] | None = None,
+    ) -> list[Vote]:
+        rules = self.read(action_type, state).rules
+        return _rule_votes(rules, action_type, state if seen is None else seen)
+
+    def decision_context(self, candidates: Sequence[Candidate]) -> Context:
+        """The rules served for every state the candidates act in, as one context."""
+        principles: dict[str, ServedRule] = {}
+        hypotheses: dict[str, ServedRule] = {}
+        for action_type, state in _asked(candidates):
+            context = self.read(action_type, state).context
+            principles.update((r.id, r) for r in context.principles)
+            hypotheses.update((r.id, r) for r in context.hypotheses)
+        block = _block(list(principles.values()), list(hypotheses.values()))
+        return Context(
+            principles=list(principles.values()),
+            hypotheses=list(hypotheses.values()),
+            prompt_block=block,
+            token_estimate=math.ceil(len(block) / 4),
+        )
+
+    def prompt_text(self, candidates: Sequence[Candidate]) -> str:
+        return self.decision_context(candidates).prompt_block
 
     def served(self) -> list[tuple[str, str, dict[str, Any]]]:
-        return list(self._served)
+        return list(self._served.values())
 
-    def prompt_text(self) -> str:
-        return self._block
-
-    def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
-        return _rule_votes(self._rules, action_type, state)
+    def learned(self) -> list[dict[str, Any]]:
+        return [
+            {
+                "statement": rule.statement,
+                "type": rule.type,
+                "actions": rule.actions,
+                "when": rule.when,
+                "confidence": round(rule.confidence, 3),
+                "support": rule.support,
+                "contradict": rule.contradict,
+                "source": rule.source,
+            }
+            for rule in self.client.rules("principle", status="active")
+        ]
 
     def end(self, episode: str, success: bool) -> None:
         results = self._finish(episode, success)
@@ -238,6 +345,16 @@ class PhysMem(_Recorded):
             self._since_cycle, self._surprised = 0, False
 
 
+def _asked(candidates: Sequence[Candidate]) -> list[tuple[str, dict[str, Any]]]:
+    """Every (action type, state) a decision among ``candidates`` asks memory about."""
+    asked = []
+    for _, state, then in candidates:
+        asked.append((str(state["action_type"]), state))
+        if then is not None:
+            asked.append(("insert", then))
+    return asked
+
+
 class Direct(_Recorded):
     """Top-k raw experiences by state similarity, fetched back from the service."""
 
@@ -247,7 +364,10 @@ class Direct(_Recorded):
         super().__init__(client, {"episodic": False})
         self.k = k
         self.seen: list[tuple[str, frozenset[str], bool, str]] = []
-        self._lines: set[str] = set()
+        self._nearest: dict[tuple[str, str], list[tuple[frozenset[str], bool, str]]] = {}
+
+    def begin(self, episode: str) -> None:
+        self._nearest = {}  # what is stored changes only when an episode ends
 
     def end(self, episode: str, success: bool) -> None:
         super().end(episode, success)
@@ -258,29 +378,47 @@ class Direct(_Recorded):
                 (stored.action["type"], features, worked, stored.action.get("text", ""))
             )
 
-    def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
-        mine = frozenset(_features(state))
-        scored = []
-        for kind, features, success, text in self.seen:
-            if kind != action_type:
-                continue
-            union = len(mine | features) or 1
-            scored.append((len(mine & features) / union, success, text))
-        scored.sort(key=lambda item: -item[0])
-        top = scored[: self.k]
-        self._lines.update(f"- {t}: {'worked' if ok else 'failed'}" for _, ok, t in top)
-        # k experiences together weigh as much as one rule: their mean outcome, by similarity.
+    def nearest(
+        self, action_type: str, state: Mapping[str, Any]
+    ) -> list[tuple[frozenset[str], bool, str]]:
+        """The k stored experiences of this action type most similar to ``state``."""
+        key = _state_key(action_type, state)
+        found = self._nearest.get(key)
+        if found is None:
+            mine = frozenset(_features(state))
+            scored = [
+                (len(mine & features) / (len(mine | features) or 1), features, success, text)
+                for kind, features, success, text in self.seen
+                if kind == action_type
+            ]
+            scored.sort(key=lambda item: -item[0])
+            found = self._nearest[key] = [(f, ok, text) for _, f, ok, text in scored[: self.k]]
+        return found
+
+    def votes(
+        self,
+        action_type: str,
+        action_text: str,
+        state: Mapping[str, Any],
+        seen: Mapping[str, Any] | None = None,
+    ) -> list[Vote]:
+        top = self.nearest(action_type, state)
+        # The planner weighs each by how alike it looks to the state as it reads it; k
+        # experiences together weigh as much as one rule: their mean outcome, by similarity.
+        mine = frozenset(_features(state if seen is None else seen))
         share = 1 / max(1, len(top))
-        return [Vote("success" if ok else "failure", sim * share) for sim, ok, _ in top]
+        return [
+            Vote("success" if ok else "failure", share * len(mine & f) / (len(mine | f) or 1))
+            for f, ok, _ in top
+        ]
 
-    def begin(self, episode: str) -> None:
-        self._lines = set()
-
-    def decided(self) -> None:
-        self._lines = set()
-
-    def prompt_text(self) -> str:
-        return "Similar past attempts:\n" + "\n".join(sorted(self._lines)) if self._lines else ""
+    def prompt_text(self, candidates: Sequence[Candidate]) -> str:
+        lines = {
+            f"- {text}: {'worked' if ok else 'failed'}"
+            for action_type, state in _asked(candidates)
+            for _, ok, text in self.nearest(action_type, state)
+        }
+        return "Similar past attempts:\n" + "\n".join(sorted(lines)) if lines else ""
 
 
 class TokenMemory(_Recorded):
@@ -302,13 +440,19 @@ class TokenMemory(_Recorded):
         self.history.append(self._current)
         self._current = []
 
-    def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
+    def votes(
+        self,
+        action_type: str,
+        action_text: str,
+        state: Mapping[str, Any],
+        seen: Mapping[str, Any] | None = None,
+    ) -> list[Vote]:
         outcomes = [ok for steps in self.history for text, ok in steps if text == action_text]
         # The history together weighs as much as one rule: the mean outcome of these words.
         share = 1 / max(1, len(outcomes))
         return [Vote("success" if ok else "failure", share) for ok in outcomes]
 
-    def prompt_text(self) -> str:
+    def prompt_text(self, candidates: Sequence[Candidate]) -> str:
         episodes = [
             f"Episode {n}: " + "; ".join(f"{t} ({'ok' if ok else 'failed'})" for t, ok in steps)
             for n, steps in enumerate(self.history, 1)
@@ -332,47 +476,82 @@ class Reflexion(_Recorded):
 
     def end(self, episode: str, success: bool) -> None:
         super().end(episode, success)
-        reflection = _reflect(self._episode, success)
+        reflection = reflect(self._episode, success)
         if reflection is not None:
             self.reflections.append(reflection)
         self._episode = []
 
-    def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
-        return _rule_votes(list(self.reflections), action_type, state)
+    def votes(
+        self,
+        action_type: str,
+        action_text: str,
+        state: Mapping[str, Any],
+        seen: Mapping[str, Any] | None = None,
+    ) -> list[Vote]:
+        return _rule_votes(list(self.reflections), action_type, state if seen is None else seen)
 
-    def prompt_text(self) -> str:
+    def prompt_text(self, candidates: Sequence[Candidate]) -> str:
         return "\n".join(f"- {r.text}" for r in self.reflections)
 
 
-def _reflect(steps: Sequence[Step], success: bool) -> _Rule | None:
-    """What a model reflecting on one episode would write: the failure it saw most, tied to
-    the shape it saw it with; or, after a success, what its first good insert looked like."""
-    failures = Counter(
-        (s.action_type, s.state.get("target_signature", "")) for s in steps if not s.success
-    )
+def _condition(state: Mapping[str, Any]) -> tuple[list[dict[str, Any]], list[str]]:
+    """What a reflection reads off a state: where the brick was, how it was turned, whether
+    something blocked it and whether its dependencies were in, as conditions and as words."""
+    if not state.get("target_signature"):
+        pieces = state.get("remaining_pieces")
+        if pieces:
+            return [{"key": "remaining_pieces", "op": "nonempty"}], ["pieces were left"]
+        return [], []
+    location = state.get("target_location", "")
+    orientation = state.get("target_orientation", "")
+    blocked = bool(state.get("target_blocked_by_colors"))
+    ready = bool(state.get("dependencies_satisfied"))
+    conditions = [
+        {"key": "target_location", "op": "eq", "value": location},
+        {"key": "target_orientation", "op": "eq", "value": orientation},
+        {"key": "target_blocked_by_colors", "op": "nonempty" if blocked else "empty"},
+        {"key": "dependencies_satisfied", "op": "eq", "value": ready},
+    ]
+    words = [
+        f"the brick was {'in the ' + location if location != 'table' else 'on the table'}",
+        f"{orientation}",
+        "with a brick above it" if blocked else "with nothing above it",
+        "and the bricks it depends on were in"
+        if ready
+        else "and a brick it depends on was missing",
+    ]
+    return conditions, words
+
+
+def reflect(steps: Sequence[Step], success: bool) -> _Rule | None:
+    """What a model reflecting on one episode would write: the full condition of the failure
+    it saw most (the action, with where the brick was, how it was turned, what blocked it and
+    whether its dependencies were in, as the state showed them); or, after a clean success,
+    the condition of its first good insert."""
+    failures: Counter[tuple[str, str]] = Counter()
+    examples: dict[tuple[str, str], Step] = {}
+    for s in steps:
+        if s.success:
+            continue
+        key = (s.action_type, json.dumps(_condition(s.state)[0], sort_keys=True))
+        failures[key] += 1
+        examples.setdefault(key, s)
     if failures:
-        (kind, shape), _ = failures.most_common(1)[0]
-        when = {"key": "target_signature", "op": "eq", "value": shape}
-        text = f"{kind} failed with the {shape}; avoid {kind} with it."
-        return _Rule(
-            frozenset({kind}), compile_predicate(when), "failure", 0.7, "principle", "", text
-        )
-    if success:
+        chosen = examples[failures.most_common(1)[0][0]]
+        kind, expect = chosen.action_type, "failure"
+        conditions, words = _condition(chosen.state)
+        text = f"{kind} failed when {', '.join(words)}; avoid {kind} then."
+    elif success:
         good = next((s for s in steps if s.action_type == "insert" and s.success), None)
-        if good is not None:
-            shape = good.state.get("target_signature", "")
-            when = {"key": "target_signature", "op": "eq", "value": shape}
-            text = f"Inserting the {shape} worked; prefer it."
-            return _Rule(
-                frozenset({"insert"}),
-                compile_predicate(when),
-                "success",
-                0.7,
-                "principle",
-                "",
-                text,
-            )
-    return None
+        if good is None:
+            return None
+        kind, expect = "insert", "success"
+        conditions, words = _condition(good.state)
+        text = f"Inserting worked when {', '.join(words)}; prefer it then."
+    else:
+        return None
+    when = {"all": conditions} if conditions else {}
+    return _Rule(frozenset({kind}), compile_predicate(when), expect, 0.7, "principle", "", text)
 
 
 def _features(state: Mapping[str, Any]) -> list[str]:
@@ -408,15 +587,15 @@ class Factory:
             return TokenMemory(self.client(space))
         if condition == "reflexion":
             return Reflexion(self.client(space))
-        if condition == "principles":
+        if condition in FIXED_RULES:
             memory = PhysMem(
                 self.client(space),
-                "principles",
+                condition,
                 {**self.config, "episodic": False, "verification": False, "forgetting": False},
                 learn=False,
             )
-            prior = json.loads(PRIOR_PRINCIPLES.read_text())
-            memory.client.import_rules(Transfer.model_validate({"principles": prior["principles"]}))
+            rules = json.loads(FIXED_RULES[condition].read_text())
+            memory.client.import_rules(Transfer.model_validate({"principles": rules["principles"]}))
             return memory
         if condition in ABLATIONS:
             return PhysMem(self.client(space), condition, {**self.config, **ABLATIONS[condition]})

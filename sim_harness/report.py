@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 import statistics
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -39,8 +41,22 @@ PAPER: dict[str, dict[str, Any]] = {
     "no-folding": {"label": "w/o Folding", "success": (88, 74, 37), "tokens": (1.4, 2.1, 2.8)},
     "principles": {"label": "Only Principles", "success": (67, 51, 21), "tokens": (0.4, 0.35, 0.3)},
 }
+# Rows of ours the paper has no figure for.
+LABELS = {"oracle-rules": "Oracle rules (upper bound)"}
+# A row that is no memory by construction, and why; the table marks it.
+NO_MEMORY_BY_CONSTRUCTION = {
+    "no-episodic": "no experiences are kept, so nothing is ever drafted: no memory by construction"
+}
+# The rows every level is read against: no memory (the floor) and the true laws (the ceiling).
+FLOOR, CEILING = "none", "oracle-rules"
 LEVELS = ("easy", "medium", "hard")
 IDENTITY = ("task", "difficulty", "condition", "planner", "executor")
+
+
+def label(condition: str) -> str:
+    paper = PAPER.get(condition)
+    name = paper["label"] if paper else LABELS.get(condition, condition)
+    return f"{name} *" if condition in NO_MEMORY_BY_CONSTRUCTION else name
 
 
 def token_ratios(results: Sequence[dict[str, Any]]) -> None:
@@ -55,6 +71,8 @@ def table(results: Sequence[dict[str, Any]]) -> str:
     token_ratios(results)
     levels = [lv for lv in LEVELS if any(r["difficulty"] == lv for r in results)]
     conditions = list(dict.fromkeys(r["condition"] for r in results))
+    if CEILING in conditions:  # the upper bound is the last row
+        conditions = [c for c in conditions if c != CEILING] + [CEILING]
     by = {(r["difficulty"], r["condition"]): r for r in results}
     head = "| condition | " + " | ".join(f"{lv} ours (paper)" for lv in levels)
     head += " | tokens ours (paper) |"
@@ -65,7 +83,7 @@ def table(results: Sequence[dict[str, Any]]) -> str:
         for level in levels:
             result = by.get((level, condition))
             ours = f"{100 * result['success_rate']:.0f}%" if result else "-"
-            if result and result.get("success_sd"):
+            if result and len(result.get("seeds", ())) > 1:
                 ours += f" ±{100 * result['success_sd']:.0f}"
             theirs = f"{paper['success'][LEVELS.index(level)]}%" if paper else "-"
             cells.append(f"{ours} ({theirs})")
@@ -77,8 +95,42 @@ def table(results: Sequence[dict[str, Any]]) -> str:
             if paper
             else "-"
         )
-        label = paper["label"] if paper else condition
-        lines.append(f"| {label} | " + " | ".join(cells) + f" | {ours_tokens} ({theirs_tokens}) |")
+        lines.append(
+            f"| {label(condition)} | " + " | ".join(cells) + f" | {ours_tokens} ({theirs_tokens}) |"
+        )
+    for condition, why in NO_MEMORY_BY_CONSTRUCTION.items():
+        if condition in conditions:
+            lines += ["", f"\\* {PAPER[condition]['label']}: {why}."]
+    share = headroom(results)
+    if share:
+        lines += ["", share]
+    return "\n".join(lines)
+
+
+def headroom(results: Sequence[dict[str, Any]]) -> str:
+    """Each memory row as a share of the headroom between no memory and the true laws,
+    (row - none) / (oracle-rules - none) per level; empty without both references."""
+    by = {(r["difficulty"], r["condition"]): r["success_rate"] for r in results}
+    gaps = {
+        lv: by[(lv, CEILING)] - by[(lv, FLOOR)]
+        for lv in LEVELS
+        if (lv, FLOOR) in by and (lv, CEILING) in by and by[(lv, CEILING)] > by[(lv, FLOOR)]
+    }
+    rows = [c for c in dict.fromkeys(r["condition"] for r in results) if c not in (FLOOR, CEILING)]
+    if not gaps or not rows:
+        return ""
+    lines = [
+        "| share of the headroom | " + " | ".join(gaps) + " |",
+        "|" + " --- |" * (len(gaps) + 1),
+    ]
+    for condition in rows:
+        cells = [
+            f"{100 * (by[(lv, condition)] - by[(lv, FLOOR)]) / gap:.0f}%"
+            if (lv, condition) in by
+            else "-"
+            for lv, gap in gaps.items()
+        ]
+        lines.append(f"| {label(condition)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -102,7 +154,7 @@ def merge(runs: Sequence[Sequence[dict[str, Any]]]) -> list[dict[str, Any]]:
                     "index": index,
                     "success": statistics.fmean(float(e["success"]) for e in episodes),
                     "rho": statistics.fmean(rhos) if rhos else None,
-                    "principles": round(statistics.fmean(e["principles"] for e in episodes)),
+                    "principles": round(statistics.fmean(e["principles"] for e in episodes), 2),
                 }
             )
         merged.append(
@@ -133,46 +185,178 @@ def _moving(values: Sequence[float], window: int) -> list[float]:
     return out
 
 
+# One look per condition, the same in every panel and figure. The references are bands.
+_LOOKS: dict[str, tuple[str, Any]] = {
+    "physmem": ("#1f77b4", "-"),
+    "direct": ("#ff7f0e", (0, (5, 2))),
+    "token": ("#9467bd", (0, (3, 1, 1, 1))),
+    "reflexion": ("#d62728", (0, (1, 1))),
+    "principles": ("#8c564b", (0, (8, 2, 2, 2))),
+    "no-resonance": ("#e377c2", (0, (5, 2))),
+    "no-verification": ("#17becf", (0, (3, 1, 1, 1))),
+    "no-forgetting": ("#bcbd22", (0, (1, 1))),
+    "no-working-memory": ("#ff7f0e", (0, (8, 2, 2, 2))),
+    "no-folding": ("#9467bd", (0, (5, 1, 1, 1, 1, 1))),
+    "no-episodic": ("#7f7f7f", (0, (1, 2))),
+}
+_REFERENCES = {FLOOR: ("#7f7f7f", "no memory"), CEILING: ("#2ca02c", "oracle rules (upper bound)")}
+ABLATION_ROWS = (
+    "no-resonance",
+    "no-verification",
+    "no-forgetting",
+    "no-working-memory",
+    "no-folding",
+    "no-episodic",
+)
+WINDOW = 20
+
+
+def _look(names: str) -> dict[str, Any]:
+    colour, dashes = _LOOKS.get(names.split(" = ")[0].split()[0], ("#000000", "-"))
+    return {"color": colour, "linestyle": dashes, "linewidth": 2.2 if colour == "#1f77b4" else 1.6}
+
+
+def _groups(results: Sequence[dict[str, Any]], key: str) -> list[tuple[str, list[float]]]:
+    """Conditions whose curves are identical drawn once, under one joined label, so that no
+    line hides another."""
+    found: dict[tuple[float, ...], list[str]] = {}
+    for result in results:
+        values = tuple(float(e[key] or 0.0) for e in result["curve"])
+        found.setdefault(values, []).append(result["condition"])
+    return [(_joined(names), list(values)) for values, names in found.items()]
+
+
+def _joined(names: Sequence[str]) -> str:
+    """Names of rows drawn as one line, wrapped so that a legend stays narrow."""
+    return textwrap.fill(" = ".join(names), width=36, break_on_hyphens=False)
+
+
+def _windowed(values: Sequence[float]) -> tuple[list[int], list[float]]:
+    """The mean of each full window of episodes, at the window's last episode."""
+    means = _moving(values, WINDOW)[WINDOW - 1 :]
+    return list(range(WINDOW - 1, len(values))), means
+
+
+def _band(axis: Any, result: dict[str, Any], same: Sequence[str] = ()) -> None:
+    """A reference row as a band: its own moving mean, with a 95% interval for a mean of
+    that many episodes (over all seeds), so every row is read against the same boards.
+    ``same`` names the rows whose curve is this one's, drawn by it."""
+    colour, name = _REFERENCES[result["condition"]]
+    name = _joined([name, *same])
+    xs, means = _windowed([float(e["success"]) for e in result["curve"]])
+    n = WINDOW * len(result.get("seeds") or [result.get("seed")])
+    spread = [1.96 * math.sqrt(max(m * (1 - m), 0.01) / n) for m in means]
+    low = [m - s for m, s in zip(means, spread, strict=True)]
+    high = [m + s for m, s in zip(means, spread, strict=True)]
+    axis.fill_between(xs, low, high, color=colour, alpha=0.2, linewidth=0)
+    rate = result["success_rate"]
+    axis.plot(
+        xs, means, color=colour, linestyle=(0, (6, 3)), linewidth=1.2, label=f"{name} ({rate:.0%})"
+    )
+
+
+def _learning(
+    results: Sequence[dict[str, Any]], levels: Sequence[str], rows: Sequence[str], plt: Any
+) -> Any:
+    from matplotlib.ticker import MaxNLocator, PercentFormatter
+
+    figure, axes = plt.subplots(
+        2,
+        len(levels),
+        figsize=(5.6 * len(levels), 7.4),
+        squeeze=False,
+        sharex="col",
+        layout="constrained",
+    )
+    for column, level in enumerate(levels):
+        top, bottom = axes[0][column], axes[1][column]
+        cell = [r for r in results if r["difficulty"] == level]
+        references = [r for r in cell if r["condition"] in _REFERENCES]
+        curves = {c: [e["success"] for e in r["curve"]] for r in cell for c in [r["condition"]]}
+        shown = [r for r in cell if r["condition"] in rows]
+        for result in references:
+            same = [
+                r["condition"]
+                for r in shown
+                if curves[r["condition"]] == curves[result["condition"]]
+            ]
+            _band(top, result, same)
+            shown = [r for r in shown if r["condition"] not in same]
+        for name, values in _groups(shown, "success"):
+            rate = statistics.fmean(values)
+            top.plot(*_windowed(values), label=f"{name} ({rate:.0%})", **_look(name))
+        ruled = [r for r in cell if r["condition"] in (*rows, CEILING)]
+        for name, values in _groups(ruled, "principles"):
+            if not any(values):
+                continue
+            look = _look(name)
+            if name.split(" = ")[0].split()[0] == CEILING:
+                look = {
+                    "color": _REFERENCES[CEILING][0],
+                    "linestyle": (0, (6, 3)),
+                    "linewidth": 1.2,
+                }
+            bottom.plot(*_windowed(values), label=name, **look)
+        for result in cell:
+            if result.get("drift"):
+                for axis in (top, bottom):
+                    axis.axvline(result["drift"]["drift_at"], color="black", linestyle=":")
+        top.set_title(f"{level}: success, mean of the last {WINDOW} episodes")
+        top.set_ylim(0, 1.02)
+        top.yaxis.set_major_formatter(PercentFormatter(1.0))
+        bottom.set_title(f"{level}: principles served to an episode, mean of {WINDOW}")
+        bottom.set_xlabel("episode")
+        bottom.set_ylim(bottom=0)
+        bottom.yaxis.set_major_locator(MaxNLocator(integer=True))
+        for axis in (top, bottom):
+            axis.xaxis.set_major_locator(MaxNLocator(integer=True))
+            axis.grid(alpha=0.25)
+            if axis.get_legend_handles_labels()[0]:
+                axis.legend(
+                    fontsize=7,
+                    loc="upper center",
+                    bbox_to_anchor=(0.5, -0.2 if axis is bottom else -0.04),
+                    ncol=2,
+                    frameon=False,
+                )
+    return figure
+
+
 def write_plots(results: Sequence[dict[str, Any]], folder: Path, stem: str) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     folder.mkdir(parents=True, exist_ok=True)
     levels = [lv for lv in LEVELS if any(r["difficulty"] == lv for r in results)]
     written: list[Path] = []
 
-    palette = [plt.get_cmap("tab20")(i / 20) for i in range(20)]
-    plt.rcParams["axes.prop_cycle"] = matplotlib.rcsetup.cycler(color=palette)
-    figure, axes = plt.subplots(1, len(levels), figsize=(5 * len(levels), 3.6), squeeze=False)
-    for axis, level in zip(axes[0], levels, strict=True):
-        for result in (r for r in results if r["difficulty"] == level):
-            successes = [float(e["success"]) for e in result["curve"]]
-            axis.plot(_moving(successes, 20), label=result["condition"])
-            drift = result.get("drift")
-            if drift:
-                axis.axvline(drift["drift_at"], color="gray", linestyle=":")
-        axis.set_title(f"{level}: success (moving mean of 20)")
-        axis.set_xlabel("episode")
-        axis.set_ylim(0, 1)
-        axis.legend(fontsize=7)
-    figure.tight_layout()
-    path = folder / f"{stem}-learning.png"
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    written.append(path)
+    present = {r["condition"] for r in results}
+    main = [c for c in dict.fromkeys(r["condition"] for r in results) if c not in ABLATION_ROWS]
+    figures = {"learning": [c for c in main if c not in _REFERENCES]}
+    if present & set(ABLATION_ROWS):
+        figures["ablations"] = ["physmem", *ABLATION_ROWS]
+    for name, rows in figures.items():
+        figure = _learning(results, levels, rows, plt)
+        path = folder / f"{stem}-{name}.png"
+        figure.savefig(path, dpi=110)
+        plt.close(figure)
+        written.append(path)
 
     learners = [r for r in results if any(e["rho"] is not None for e in r["curve"])]
     if learners:
         figure, axes = plt.subplots(1, len(levels), figsize=(5 * len(levels), 3.6), squeeze=False)
         for axis, level in zip(axes[0], levels, strict=True):
-            for result in (r for r in learners if r["difficulty"] == level):
-                rho = [e["rho"] if e["rho"] is not None else 0.0 for e in result["curve"]]
-                axis.plot(_moving(rho, 10), label=result["condition"])
+            cell = [r for r in learners if r["difficulty"] == level]
+            for name, values in _groups(cell, "rho"):
+                axis.plot(_moving(values, 10), label=name, **_look(name.split(" = ")[0]))
             axis.set_title(f"{level}: resonance rho (moving mean of 10)")
             axis.set_xlabel("episode")
-            axis.set_ylim(0, 1)
+            axis.set_ylim(0, 1.02)
+            axis.xaxis.set_major_locator(MaxNLocator(integer=True))
+            axis.grid(alpha=0.25)
             axis.legend(fontsize=7)
         figure.tight_layout()
         path = folder / f"{stem}-resonance.png"

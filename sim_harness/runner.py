@@ -100,20 +100,34 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
     planner = _planner(cell)
     env = BrickInsertionEnv(cell.difficulty, cell.executor)
     results: list[EpisodeResult] = []
+    # The principles served to decisions before the drift: after it, those that speak of how
+    # a brick is turned are stale.
+    before_drift: set[str] = set()
     snapshot: set[str] = set()
     started = time.perf_counter()
+    learned: list[dict[str, Any]] = []
     try:
         for index in range(cell.episodes):
             drifted = cell.drift_at is not None and index >= cell.drift_at
             if cell.drift_at is not None and index == cell.drift_at:
-                snapshot = {rid for tier, rid, _ in memory.served() if tier == "principle"}
-            results.append(_episode(cell, index, env, memory, planner, drifted, snapshot))
+                snapshot = before_drift
+            result, served = _episode(cell, index, env, memory, planner, drifted, snapshot)
+            results.append(result)
+            if not drifted:
+                before_drift |= {rid for tier, rid, _ in served if tier == "principle"}
             progress(1)
+        learned = memory.learned()
     finally:
         memory.close()
         env.close()
     seconds = time.perf_counter() - started
-    return _summary(cell, results, seconds)
+    summary = _summary(cell, results, seconds)
+    if learned:
+        summary["learned"] = learned
+    reads = getattr(memory, "context_reads", None)
+    if reads is not None and results:
+        summary["context_reads_per_episode"] = round(reads / len(results), 1)
+    return summary
 
 
 def _episode(
@@ -124,14 +138,14 @@ def _episode(
     planner: Any,
     drifted: bool,
     snapshot: set[str],
-) -> EpisodeResult:
+) -> tuple[EpisodeResult, list[tuple[str, str, dict[str, Any]]]]:
+    """One episode, and the rules served to its decisions."""
     label = f"{cell.condition}-{index}"
     episode = generate(episode_seed(cell.seed, index), cell.difficulty)
     observation, info = env.reset(
         options={"episode": episode, "slots": "lying" if drifted else "upright"}
     )
     memory.begin(label)
-    served = memory.served()
     rng = random.Random(episode_seed(cell.seed, index) * 7 + 1)
     history: list[tuple[str, bool]] = []
     prompt_tokens: list[int] = []
@@ -149,7 +163,7 @@ def _episode(
         else:
             choice = planner.choose(candidates, history, memory, rng)
             text, applied = choice.text, choice.applied
-        block = memory.prompt_text()
+        block = memory.prompt_text(candidates)
         base = compose(task=PLANNER_TASK, actions=ACTION_MENU, state=observation["text"])
         memory_tokens.append(tokens(block))
         prompt_tokens.append(base.token_estimate + tokens(block))
@@ -177,8 +191,9 @@ def _episode(
         if terminated or truncated:
             success = bool(info["success"])
             break
+    served = memory.served()
     memory.end(label, success)
-    return EpisodeResult(
+    result = EpisodeResult(
         index=index,
         success=success,
         steps=number,
@@ -191,6 +206,7 @@ def _episode(
         stale_served=_stale(served, snapshot) if drifted else 0,
         failures=failures,
     )
+    return result, served
 
 
 def _drift_report(results: list[EpisodeResult], drift_at: int) -> dict[str, Any]:

@@ -83,19 +83,25 @@ class Board:
     def colors(self) -> tuple[str, ...]:
         return tuple(b.color for b in self.bricks)
 
+    @cached_property
+    def _over(self) -> dict[str, tuple[str, ...]]:
+        """For each brick, the bricks with a voxel above its own in one of its columns (in
+        the board's order), computed once per board."""
+        over: dict[str, tuple[str, ...]] = {}
+        for target in self.bricks:
+            low = target.columns
+            over[target.color] = tuple(
+                other.color
+                for other in self.bricks
+                if other.color != target.color
+                and any((x, y) in low and z > low[(x, y)] for x, y, z in other.voxels)
+            )
+        return over
+
     def above(self, color: str, placed: Collection[str]) -> list[str]:
         """Bricks in ``placed`` with a voxel above ``color``'s in one of its columns: they
         block its insertion, and its removal."""
-        target = self.brick(color)
-        found = []
-        for other in self.bricks:
-            if other.color == color or other.color not in placed:
-                continue
-            if any(
-                (x, y) in target.columns and z > target.columns[(x, y)] for x, y, z in other.voxels
-            ):
-                found.append(other.color)
-        return found
+        return [other for other in self._over[color] if other in placed]
 
     @cached_property
     def before(self) -> dict[str, frozenset[str]]:
@@ -106,18 +112,40 @@ class Board:
             for b in self.bricks
         }
 
+    @cached_property
+    def _beneath(self) -> dict[str, frozenset[str]]:
+        """For each brick, the owners of the voxels right under its own."""
+        return {
+            b.color: frozenset(
+                self.owner[(x, y, z - 1)] for x, y, z in b.voxels if (x, y, z - 1) in self.owner
+            )
+            for b in self.bricks
+        }
+
+    @cached_property
+    def _margins(self) -> dict[tuple[str, frozenset[str]], float]:
+        return {}
+
     def support_margin(self, color: str, placed: Collection[str]) -> float:
-        """How far inside its support the brick's centre is (negative: it would tip or fall)."""
+        """How far inside its support the brick's centre is (negative: it would tip or fall).
+        It depends only on which of the bricks under it are placed, so it is kept per set."""
+        under = self._beneath[color] & frozenset(placed)
+        known = self._margins.get((color, under))
+        if known is not None:
+            return known
         brick = self.brick(color)
         resting = [
             (x, y)
             for x, y, z in brick.voxels
-            if z == self.slab or self.owner.get((x, y, z - 1)) in placed
+            if z == self.slab or self.owner.get((x, y, z - 1)) in under
         ]
-        if not resting:
-            return -float(self.size)
-        points = _corners(resting)
-        return _hull_distance(points, np.array(brick.centre[:2]))
+        margin = (
+            _hull_distance(_corners(resting), np.array(brick.centre[:2]))
+            if resting
+            else -float(self.size)
+        )
+        self._margins[(color, under)] = margin
+        return margin
 
     def seats(self, color: str, placed: Collection[str]) -> bool:
         return self.support_margin(color, placed) > 0

@@ -18,9 +18,13 @@ import numpy as np
 from sim_harness.bricks.board import COLORS, SUPPORT_MARGIN, Board, Brick, Voxel
 
 DIFFICULTIES = {"easy": (2, 3), "medium": (4, 5), "hard": (6, 8)}
-# An episode may take the oracle's number of steps plus this many: enough for every board,
-# tight enough that a planner wasting steps runs out (the calibration of the `prior` planner).
-STEP_SLACK = {"easy": 7, "medium": 17, "hard": 5}
+# An episode may take STEP_FACTOR times the oracle's number of steps, plus STEP_EXTRA: the same
+# rule at every difficulty, set once with the `prior` planner's calibration (sim_harness/
+# README.md) so that the planner following the task's true laws meets it (86% of hard
+# episodes), while the planner's own wasted decisions without memory run it out. Not to be
+# touched afterwards.
+STEP_FACTOR = 4
+STEP_EXTRA = 2
 BEAM_HEIGHT = 3
 MAX_TRIES = 400
 
@@ -38,7 +42,7 @@ class Episode:
 
     @property
     def step_limit(self) -> int:
-        return self.oracle_steps + STEP_SLACK[self.difficulty]
+        return STEP_FACTOR * self.oracle_steps + STEP_EXTRA
 
 
 @dataclass

@@ -18,7 +18,7 @@ from physmem_client.chat import Endpoint, complete
 from physmem_client.prompt import compose
 
 from sim_harness.bricks.env import ACTION_MENU, PLANNER_TASK
-from sim_harness.memory import Memory
+from sim_harness.memory import Candidate, Memory
 
 
 def _normal(text: str) -> str:
@@ -58,9 +58,15 @@ class ChatPlanner:
         self.completion_tokens = 0
         self.invalid = 0
 
-    def prompt(self, observation: str, memory: Memory, history: Sequence[tuple[str, bool]]) -> str:
-        context = getattr(memory, "context", None)
-        guidance = [] if context is not None else memory.prompt_text().splitlines()
+    def prompt(
+        self,
+        observation: str,
+        candidates: Sequence[Candidate],
+        memory: Memory,
+        history: Sequence[tuple[str, bool]],
+    ) -> str:
+        context = memory.decision_context(candidates)
+        guidance = [] if context is not None else memory.prompt_text(candidates).splitlines()
         return compose(
             task=PLANNER_TASK,
             actions=ACTION_MENU,
@@ -74,13 +80,13 @@ class ChatPlanner:
     def choose(
         self,
         observation: str,
-        candidates: Sequence[tuple[str, Any, Any]],
+        candidates: Sequence[Candidate],
         memory: Memory,
         history: Sequence[tuple[str, bool]],
     ) -> str:
         allowed = [text for text, _, _ in candidates]
         messages: list[dict[str, Any]] = [
-            {"role": "user", "content": self.prompt(observation, memory, history)}
+            {"role": "user", "content": self.prompt(observation, candidates, memory, history)}
         ]
         reply = ""
         for _ in range(2):

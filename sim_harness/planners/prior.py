@@ -1,9 +1,10 @@
 """`prior`: a frozen stochastic policy standing in for a vision-language planner.
 
 Its base behaviour is what such a planner does on this task without memory: it picks bricks in
-no particular order, sometimes forgets that a brick lies on its side, retries an insert that
-just failed, rarely thinks of taking a brick back out, and now and then declares itself done
-too early. It knows nothing of the dependency graph.
+no particular order, often misses that a brick lies on its side, retries an insert that just
+failed, rarely thinks of taking a brick back out (and having done so, sometimes puts it
+straight back in), and now and then declares itself done too early. It knows nothing of the
+dependency graph.
 
 It reads memory the way a planner reads a prompt: every candidate action gets the votes of
 memory on the state that action would act in (a pick also hears what memory says of inserting
@@ -27,13 +28,17 @@ from sim_harness.memory import Memory, Vote
 
 @dataclass(frozen=True)
 class PriorParams:
-    """The documented calibration (sim_harness/README.md): with no memory it lands near the
-    paper's no-memory rates (easy 83%, medium 53%, hard 28%)."""
+    """The documented calibration (sim_harness/README.md), set once and not to be touched:
+    with no memory, through its own decision errors, the planner lands near the paper's
+    no-memory rates (easy 83%, medium 53%, hard 28%) within the step limit of
+    ``sim_harness.bricks.generator``. The last four are how it reads memory, the same for
+    every condition."""
 
-    notice_lying: float = 0.3  # reorients a lying brick in hand before inserting it
+    notice_lying: float = 0.15  # reorients a lying brick in hand before inserting it
     retry_failed: float = 0.75  # tries again an insert that has just failed
     remove_when_stuck: float = 0.6  # weight of taking a brick out after a failure
     remove_otherwise: float = 0.02
+    keep_removed: float = 2.0  # weight of putting down a brick just taken out (putting it back: 1)
     revisit: float = 0.35  # weight of picking the brick it has just put down
     done_early: float = 0.004  # probability, per decision with the hand empty, of "done"
     grounding_noise: float = 0.05
@@ -85,6 +90,7 @@ class PriorPlanner:
 
     def __init__(self, params: PriorParams | None = None) -> None:
         self.params = params or PriorParams()
+        self._lifted = ""  # the brick its last choice took out of the board, if any
 
     def _base(
         self,
@@ -105,9 +111,9 @@ class PriorPlanner:
         if kind == "reorient":
             return 3.0 if lying_in_hand and notices else 0.03
         if kind == "putdown":
-            return (
-                (1 - p.retry_failed) if (last_text.startswith("insert") and not last_ok) else 0.08
-            )
+            if last_text.startswith("insert") and not last_ok:
+                return 1 - p.retry_failed
+            return p.keep_removed if last_ok and last_text == f"pick up {self._lifted}" else 0.08
         if kind == "pick":
             if state.get("target_location") == "board":
                 return p.remove_when_stuck if failed_recently else p.remove_otherwise
@@ -150,13 +156,16 @@ class PriorPlanner:
             used: list[tuple[str, str]] = []
             if listens:
                 seen = _misread(state, p.grounding_noise, rng)
-                votes = memory.votes(str(state["action_type"]), text, seen)
+                votes = memory.votes(str(state["action_type"]), text, state, seen)
                 weight *= _factor(votes, p)
                 used = [(v.tier, v.rule_id) for v in votes if v.rule_id and v.tier]
                 if then is not None:
                     ahead = _misread(then, p.grounding_noise, rng)
-                    weight *= _factor(memory.votes("insert", "", ahead), p, p.lookahead)
+                    votes = memory.votes("insert", "", then, ahead)
+                    weight *= _factor(votes, p, p.lookahead)
             weights.append(weight)
             applied.append(used)
         index = rng.choices(range(len(candidates)), weights=weights, k=1)[0]
-        return Choice(candidates[index][0], tuple(dict.fromkeys(applied[index])))
+        text, state, _ = candidates[index]
+        self._lifted = text.split()[-1] if state.get("target_location") == "board" else ""
+        return Choice(text, tuple(dict.fromkeys(applied[index])))

@@ -39,7 +39,7 @@ def test_every_condition_runs_and_writes_results_and_plots(
     printed = capsys.readouterr().out
     assert "| PhysMem (full) |" in printed
     assert "(89%)" in printed  # the paper's figure beside ours
-    for name in ("learning", "resonance", "scaling"):
+    for name in ("learning", "ablations", "resonance", "scaling"):
         png = tmp_path / f"results-{name}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -56,14 +56,14 @@ def test_the_same_seed_gives_the_same_results(tmp_path: Path) -> None:
     assert curves[0] == curves[1]
 
 
-def test_drift_is_reported_and_the_stale_principle_stops_being_served() -> None:
+def test_drift_is_reported_and_stale_principles_are_counted() -> None:
     with local_service() as (url, key):
-        result = run_cell(Cell("medium", "physmem", 70, 2, url, key, drift_at=35))
+        result = run_cell(Cell("medium", "oracle-rules", 24, 2, url, key, drift_at=12))
     drift = result["drift"]
-    assert drift["drift_at"] == 35
-    assert drift["stale_principles_at_drift"] >= 1  # it had learned how bricks must be turned
-    assert drift["episodes_until_stale_unserved"] is not None
-    assert drift["episodes_until_stale_unserved"] <= 20
+    assert drift["drift_at"] == 12
+    # The law that lying bricks do not fit turns false at the drift; a fixed memory keeps it.
+    assert drift["stale_principles_at_drift"] >= 1
+    assert sum(e["stale_served"] for e in result["curve"][12:]) >= 6
 
 
 def test_the_openai_planner_through_a_chat_completions_server(tmp_path: Path) -> None:

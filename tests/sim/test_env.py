@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import random
 import statistics
 from collections.abc import Mapping
@@ -10,10 +11,11 @@ from typing import Any
 import gymnasium as gym
 import pytest
 from gymnasium.utils.env_checker import check_env
+from physmem_client.predicates import compile_predicate
 
 from sim_harness.bricks.env import BrickInsertionEnv
 from sim_harness.bricks.generator import generate
-from sim_harness.memory import Memory, Vote
+from sim_harness.memory import ORACLE_RULES, Memory, Vote
 from sim_harness.planners.prior import PriorParams, PriorPlanner
 from sim_harness.runner import episode_seed
 
@@ -86,24 +88,39 @@ def test_without_memory_the_prior_lands_near_the_papers_no_memory_rates(
     assert abs(_rate(difficulty, 300, Memory(), PriorParams()) - paper) <= 0.08
 
 
-class _Oracular(Memory):
-    """Votes the truth about inserting: what the board would do."""
+class _Laws(Memory):
+    """The task's true laws (the `oracle-rules` condition) in process: the laws that hold in
+    the state are served, and the planner applies them to the state as it reads it."""
 
-    def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
-        if action_type != "insert":
-            return []
-        bad = bool(state.get("target_blocked_by_colors")) or (
-            state.get("target_orientation") == "lying" or not state.get("dependencies_satisfied")
-        )
-        return [Vote("failure" if bad else "success", 1.0)]
+    def __init__(self) -> None:
+        laws = json.loads(ORACLE_RULES.read_text())["principles"]
+        self.laws = [(set(law["actions"]), compile_predicate(law["when"]), law) for law in laws]
+
+    def votes(
+        self,
+        action_type: str,
+        action_text: str,
+        state: Mapping[str, Any],
+        seen: Mapping[str, Any] | None = None,
+    ) -> list[Vote]:
+        return [
+            Vote(law["expect"], law["confidence"], rule_id=str(n), tier="principle")
+            for n, (actions, matches, law) in enumerate(self.laws)
+            if action_type in actions
+            and matches(state)
+            and matches(seen if seen is not None else state)
+        ]
+
+
+def test_a_planner_that_follows_the_true_laws_meets_the_step_limit() -> None:
+    assert _rate("hard", 100, _Laws(), PriorParams()) >= 0.75
 
 
 def test_memory_that_tells_the_truth_helps_and_compliance_scales_it() -> None:
-    params = PriorParams(grounding_noise=0.0)
-    alone = _rate("medium", 150, Memory(), params)
-    helped = _rate("medium", 150, _Oracular(), params)
-    deaf = _rate("medium", 150, _Oracular(), PriorParams(grounding_noise=0.0, compliance=0.0))
-    assert helped >= alone + 0.05
+    alone = _rate("medium", 150, Memory(), PriorParams())
+    helped = _rate("medium", 150, _Laws(), PriorParams())
+    deaf = _rate("medium", 150, _Laws(), PriorParams(compliance=0.0))
+    assert helped >= alone + 0.2
     assert abs(deaf - alone) <= 0.05
 
 
@@ -118,7 +135,13 @@ def test_a_hypothesis_weighs_less_than_a_principle() -> None:
         def __init__(self, testing: bool) -> None:
             self.testing = testing
 
-        def votes(self, action_type: str, text: str, state: Mapping[str, Any]) -> list[Vote]:
+        def votes(
+            self,
+            action_type: str,
+            text: str,
+            state: Mapping[str, Any],
+            seen: Mapping[str, Any] | None = None,
+        ) -> list[Vote]:
             if action_type != "insert":
                 return []
             return [

@@ -1,0 +1,68 @@
+"""The tables and the learning curve of a run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+from sim_harness.report import _learning, headroom, table, write_plots
+
+matplotlib.use("Agg")
+
+
+def _cell(condition: str, difficulty: str, successes: list[bool], served: int) -> dict[str, Any]:
+    return {
+        "task": "brick",
+        "difficulty": difficulty,
+        "condition": condition,
+        "planner": "prior",
+        "executor": "symbolic",
+        "episodes": len(successes),
+        "seed": 1,
+        "success_rate": sum(successes) / len(successes),
+        "prompt_tokens": 100.0,
+        "memory_tokens": 10.0,
+        "curve": [
+            {"index": i, "success": s, "rho": None, "principles": served}
+            for i, s in enumerate(successes)
+        ],
+    }
+
+
+NONE = [True, False] * 20
+RUN = [
+    _cell("none", "medium", NONE, 0),
+    _cell("physmem", "medium", [True, True, False, True] * 10, 3),
+    _cell("no-episodic", "medium", NONE, 0),  # no memory by construction: the same curve
+    _cell("oracle-rules", "medium", [True] * 36 + [False] * 4, 9),
+]
+
+
+def test_the_upper_bound_is_the_last_row_and_the_empty_ablation_is_marked() -> None:
+    lines = table(list(RUN)).splitlines()
+    rows = [line for line in lines[2:] if line.startswith("| ")]
+    assert rows[0].startswith("| No Memory |")
+    assert rows[3].startswith("| Oracle rules (upper bound) | 90%")
+    assert rows[2].startswith("| w/o Episodic * |")
+    assert any(line.startswith("\\* w/o Episodic: no experiences") for line in lines)
+
+
+def test_each_row_reads_as_a_share_of_the_headroom() -> None:
+    shares = headroom(RUN).splitlines()
+    assert shares[0] == "| share of the headroom | medium |"
+    assert "| PhysMem (full) | 62% |" in shares  # (75 - 50) / (90 - 50), rounded to even
+    assert "| w/o Episodic * | 0% |" in shares
+
+
+def test_identical_curves_are_drawn_once_and_the_references_as_bands(tmp_path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    figure = _learning(RUN, ["medium"], ["physmem", "no-episodic"], plt)
+    labels = figure.axes[0].get_legend_handles_labels()[1]
+    plt.close(figure)
+    assert labels == ["no memory = no-episodic (50%)", "oracle rules (upper bound) (90%)",
+                      "physmem (75%)"]  # fmt: skip
+    written = write_plots(RUN, tmp_path, "run")
+    assert [p.name for p in written] == ["run-learning.png", "run-ablations.png", "run-scaling.png"]
