@@ -27,7 +27,7 @@ from collections import Counter, deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from physmem_client import MemoryClient
 from physmem_client.models import Action as WireAction
@@ -83,6 +83,16 @@ class Step:
     applied: tuple[tuple[str, str], ...] = ()  # (tier, rule id) of the rules that were used
 
 
+class Served(NamedTuple):
+    """A rule as it reached an episode's decisions."""
+
+    tier: str
+    rule_id: str
+    when: dict[str, Any]
+    expect: str | None
+    actions: tuple[str, ...]
+
+
 # What a decision offers: each candidate action's text, the state it would act in, and (for a
 # pick off the table) the state the insert after it would act in.
 Candidate = tuple[str, dict[str, Any], dict[str, Any] | None]
@@ -116,9 +126,9 @@ class Memory:
         """The service's context for a decision, for memories that have one."""
         return None
 
-    def served(self) -> list[tuple[str, str, dict[str, Any]]]:
-        """The rules served to this episode's decisions so far: (tier, id, when); empty for
-        memories without rules."""
+    def served(self) -> list[Served]:
+        """The rules served to this episode's decisions so far; empty for memories without
+        rules."""
         return []
 
     def decided(self) -> None:
@@ -217,6 +227,38 @@ class _Recorded(Memory):
         self.client.close()
 
 
+class InProcessRules(Memory):
+    """The rules of a file (as ``FIXED_RULES`` holds them) evaluated in this process, as the
+    service serves them for a state: every rule that holds in it. For the calibration search
+    and the tests; no benchmark condition uses it (they all go through the service)."""
+
+    name = "in-process"
+
+    def __init__(self, path: Path) -> None:
+        self.rules = [
+            _Rule(
+                frozenset(rule["actions"]),
+                compile_predicate(rule["when"]),
+                rule["expect"],
+                float(rule["confidence"]),
+                "principle",
+                str(number),
+                rule["statement"],
+            )
+            for number, rule in enumerate(json.loads(path.read_text())["principles"])
+        ]
+
+    def votes(
+        self,
+        action_type: str,
+        action_text: str,
+        state: Mapping[str, Any],
+        seen: Mapping[str, Any] | None = None,
+    ) -> list[Vote]:
+        served = [r for r in self.rules if r.matches(state)]
+        return _rule_votes(served, action_type, state if seen is None else seen)
+
+
 def _state_key(action_type: str, state: Mapping[str, Any]) -> tuple[str, str]:
     return action_type, json.dumps(state, sort_keys=True, separators=(",", ":"))
 
@@ -267,7 +309,7 @@ class PhysMem(_Recorded):
         self._since_cycle = 0
         self._surprised = False
         self._reads: dict[tuple[str, str], _Read] = {}
-        self._served: dict[str, tuple[str, str, dict[str, Any]]] = {}
+        self._served: dict[str, Served] = {}
         self.context_reads = 0  # answers fetched from the service over the whole run
 
     def begin(self, episode: str) -> None:
@@ -284,7 +326,10 @@ class PhysMem(_Recorded):
             found = self._reads[key] = _Read(context, rules)
             self.context_reads += 1
         for rule in (*found.context.principles, *found.context.hypotheses):
-            self._served.setdefault(rule.id, (rule.tier, rule.id, rule.when))
+            if rule.id not in self._served:
+                self._served[rule.id] = Served(
+                    rule.tier, rule.id, rule.when, rule.expect, tuple(rule.actions)
+                )
         return found
 
     def votes(
@@ -316,7 +361,7 @@ class PhysMem(_Recorded):
     def prompt_text(self, candidates: Sequence[Candidate]) -> str:
         return self.decision_context(candidates).prompt_block
 
-    def served(self) -> list[tuple[str, str, dict[str, Any]]]:
+    def served(self) -> list[Served]:
         return list(self._served.values())
 
     def learned(self) -> list[dict[str, Any]]:

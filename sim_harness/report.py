@@ -209,6 +209,7 @@ ABLATION_ROWS = (
     "no-episodic",
 )
 WINDOW = 20
+MAX_LINES = 6  # learners in one panel, besides the two reference bands
 
 
 def _look(names: str) -> dict[str, Any]:
@@ -296,6 +297,7 @@ def _learning(
                     "linestyle": (0, (6, 3)),
                     "linewidth": 1.2,
                 }
+                name = _joined([_REFERENCES[CEILING][1], *name.split(" = ")[1:]])
             bottom.plot(*_windowed(values), label=name, **look)
         for result in cell:
             if result.get("drift"):
@@ -333,11 +335,13 @@ def write_plots(results: Sequence[dict[str, Any]], folder: Path, stem: str) -> l
     levels = [lv for lv in LEVELS if any(r["difficulty"] == lv for r in results)]
     written: list[Path] = []
 
-    present = {r["condition"] for r in results}
-    main = [c for c in dict.fromkeys(r["condition"] for r in results) if c not in ABLATION_ROWS]
-    figures = {"learning": [c for c in main if c not in _REFERENCES]}
-    if present & set(ABLATION_ROWS):
-        figures["ablations"] = ["physmem", *ABLATION_ROWS]
+    rows = [c for c in dict.fromkeys(r["condition"] for r in results) if c not in _REFERENCES]
+    figures = {"learning": rows}
+    if len(rows) > MAX_LINES:  # the ablations get a figure of their own, beside the full system
+        figures = {
+            "learning": [c for c in rows if c not in ABLATION_ROWS],
+            "ablations": [c for c in ("physmem", *ABLATION_ROWS) if c in rows],
+        }
     for name, rows in figures.items():
         figure = _learning(results, levels, rows, plt)
         path = folder / f"{stem}-{name}.png"
@@ -370,7 +374,7 @@ def write_plots(results: Sequence[dict[str, Any]], folder: Path, stem: str) -> l
         for result in scaling:
             bins: dict[int, list[float]] = {}
             for episode in result["curve"]:
-                count = episode["principles"]
+                count = round(episode["principles"])  # a mean over seeds, once merged
                 bucket = 0 if count == 0 else 2 ** (count.bit_length() - 1)
                 bins.setdefault(bucket, []).append(float(episode["success"]))
             xs = sorted(bins)

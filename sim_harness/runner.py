@@ -10,7 +10,7 @@ from __future__ import annotations
 import random
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -18,7 +18,7 @@ from physmem_client.prompt import compose
 
 from sim_harness.bricks.env import ACTION_MENU, PLANNER_TASK, BrickInsertionEnv
 from sim_harness.bricks.generator import generate
-from sim_harness.memory import Factory, Memory, Step, tokens
+from sim_harness.memory import Factory, Memory, Served, Step, tokens
 from sim_harness.planners.prior import PriorParams, PriorPlanner
 
 
@@ -87,10 +87,23 @@ def _planner(cell: Cell) -> Any:
     raise ValueError(f"unknown planner {cell.planner!r}")
 
 
-def _stale(served: list[tuple[str, str, dict[str, Any]]], snapshot: set[str]) -> int:
-    """Principles from before the drift that speak of how a brick is turned."""
-    return sum(
-        1 for tier, rid, when in served if rid in snapshot and "target_orientation" in str(when)
+def _says(when: Mapping[str, Any], value: str) -> bool:
+    """Whether a rule's condition requires the brick to be turned ``value`` (a condition
+    of its own, or one of an ``all``)."""
+    parts = when.get("all", [when])
+    return any(
+        p.get("key") == "target_orientation" and p.get("op") == "eq" and p.get("value") == value
+        for p in parts
+    )
+
+
+def stale(rule: Served) -> bool:
+    """A principle the drift makes false: it expects an insert to fail because the brick lies
+    on its side, or to succeed because it is upright (after the drift lying bricks fit)."""
+    if rule.tier != "principle" or (rule.actions and "insert" not in rule.actions):
+        return False
+    return (rule.expect == "failure" and _says(rule.when, "lying")) or (
+        rule.expect == "success" and _says(rule.when, "upright")
     )
 
 
@@ -100,21 +113,17 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
     planner = _planner(cell)
     env = BrickInsertionEnv(cell.difficulty, cell.executor)
     results: list[EpisodeResult] = []
-    # The principles served to decisions before the drift: after it, those that speak of how
-    # a brick is turned are stale.
-    before_drift: set[str] = set()
+    # The principles served to decisions before the drift that the drift makes false.
     snapshot: set[str] = set()
     started = time.perf_counter()
     learned: list[dict[str, Any]] = []
     try:
         for index in range(cell.episodes):
             drifted = cell.drift_at is not None and index >= cell.drift_at
-            if cell.drift_at is not None and index == cell.drift_at:
-                snapshot = before_drift
             result, served = _episode(cell, index, env, memory, planner, drifted, snapshot)
             results.append(result)
             if not drifted:
-                before_drift |= {rid for tier, rid, _ in served if tier == "principle"}
+                snapshot |= {rule.rule_id for rule in served if stale(rule)}
             progress(1)
         learned = memory.learned()
     finally:
@@ -122,6 +131,8 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
         env.close()
     seconds = time.perf_counter() - started
     summary = _summary(cell, results, seconds)
+    if cell.drift_at is not None and cell.drift_at < len(results):
+        summary["drift"] = _drift_report(results, cell.drift_at, len(snapshot))
     if learned:
         summary["learned"] = learned
     reads = getattr(memory, "context_reads", None)
@@ -138,7 +149,7 @@ def _episode(
     planner: Any,
     drifted: bool,
     snapshot: set[str],
-) -> tuple[EpisodeResult, list[tuple[str, str, dict[str, Any]]]]:
+) -> tuple[EpisodeResult, list[Served]]:
     """One episode, and the rules served to its decisions."""
     label = f"{cell.condition}-{index}"
     episode = generate(episode_seed(cell.seed, index), cell.difficulty)
@@ -198,23 +209,29 @@ def _episode(
         success=success,
         steps=number,
         rho=getattr(memory, "last_rho", None),
-        principles=sum(1 for tier, _, _ in served if tier == "principle"),
-        hypotheses=sum(1 for tier, _, _ in served if tier == "hypothesis"),
+        principles=sum(1 for rule in served if rule.tier == "principle"),
+        hypotheses=sum(1 for rule in served if rule.tier == "hypothesis"),
         prompt_tokens=statistics.fmean(prompt_tokens),
         memory_tokens=statistics.fmean(memory_tokens),
         drifted=drifted,
-        stale_served=_stale(served, snapshot) if drifted else 0,
+        stale_served=sum(1 for rule in served if rule.rule_id in snapshot) if drifted else 0,
         failures=failures,
     )
     return result, served
 
 
-def _drift_report(results: list[EpisodeResult], drift_at: int) -> dict[str, Any]:
+def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int) -> dict[str, Any]:
+    """How memory met the drift. A principle reaches an episode only when one of its
+    decisions is in a state the principle speaks of, so "no longer served" is the episode
+    after the last one a stale principle reached (None: one still did in the last ten)."""
     before = [r.success for r in results[:drift_at]][-20:]
     level = statistics.fmean(before) if before else 0.0
     after = results[drift_at:]
-    stale_gone = next((r.index - drift_at for r in after if r.stale_served == 0), None)
     window = 10
+    reached = [r.index - drift_at for r in after if r.stale_served]
+    unserved: int | None = reached[-1] + 1 if reached else 0
+    if reached and reached[-1] >= len(after) - window:
+        unserved = None
     recovered = None
     for start in range(len(after) - window + 1):
         if statistics.fmean(r.success for r in after[start : start + window]) >= level - 0.1:
@@ -223,9 +240,10 @@ def _drift_report(results: list[EpisodeResult], drift_at: int) -> dict[str, Any]
     return {
         "drift_at": drift_at,
         "success_before": round(level, 3),
-        "episodes_until_stale_unserved": stale_gone,
+        "stale_principles_at_drift": stale_count,
+        "episodes_reached_by_a_stale_principle": len(reached),
+        "episodes_until_stale_unserved": unserved,
         "episodes_until_recovered": recovered,
-        "stale_principles_at_drift": after[0].stale_served if after else 0,
     }
 
 
@@ -257,6 +275,4 @@ def _summary(cell: Cell, results: list[EpisodeResult], seconds: float) -> dict[s
         "params": PriorParams(**cell.params).as_dict() if cell.planner == "prior" else {},
         "curve": [asdict(r) for r in results],
     }
-    if cell.drift_at is not None and cell.drift_at < len(results):
-        summary["drift"] = _drift_report(results, cell.drift_at)
     return summary

@@ -20,7 +20,7 @@ from sim_harness.bricks.board import COLORS, SUPPORT_MARGIN, Board, Brick, Voxel
 DIFFICULTIES = {"easy": (2, 3), "medium": (4, 5), "hard": (6, 8)}
 # An episode may take STEP_FACTOR times the oracle's number of steps, plus STEP_EXTRA: the same
 # rule at every difficulty, set once with the `prior` planner's calibration (sim_harness/
-# README.md) so that the planner following the task's true laws meets it (86% of hard
+# README.md) so that the planner following the task's true laws meets it (85% of hard
 # episodes), while the planner's own wasted decisions without memory run it out. Not to be
 # touched afterwards.
 STEP_FACTOR = 4

@@ -61,9 +61,11 @@ def test_drift_is_reported_and_stale_principles_are_counted() -> None:
         result = run_cell(Cell("medium", "oracle-rules", 24, 2, url, key, drift_at=12))
     drift = result["drift"]
     assert drift["drift_at"] == 12
-    # The law that lying bricks do not fit turns false at the drift; a fixed memory keeps it.
-    assert drift["stale_principles_at_drift"] >= 1
-    assert sum(e["stale_served"] for e in result["curve"][12:]) >= 6
+    # The laws that lying bricks do not fit and upright ones do turn false at the drift; a
+    # fixed memory keeps serving them.
+    assert drift["stale_principles_at_drift"] == 2
+    assert drift["episodes_reached_by_a_stale_principle"] >= 6
+    assert drift["episodes_until_stale_unserved"] is None
 
 
 def test_the_openai_planner_through_a_chat_completions_server(tmp_path: Path) -> None:

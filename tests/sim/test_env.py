@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import random
 import statistics
 from collections.abc import Mapping
@@ -11,11 +10,10 @@ from typing import Any
 import gymnasium as gym
 import pytest
 from gymnasium.utils.env_checker import check_env
-from physmem_client.predicates import compile_predicate
 
 from sim_harness.bricks.env import BrickInsertionEnv
 from sim_harness.bricks.generator import generate
-from sim_harness.memory import ORACLE_RULES, Memory, Vote
+from sim_harness.memory import ORACLE_RULES, InProcessRules, Memory, Vote
 from sim_harness.planners.prior import PriorParams, PriorPlanner
 from sim_harness.runner import episode_seed
 
@@ -88,38 +86,14 @@ def test_without_memory_the_prior_lands_near_the_papers_no_memory_rates(
     assert abs(_rate(difficulty, 300, Memory(), PriorParams()) - paper) <= 0.08
 
 
-class _Laws(Memory):
-    """The task's true laws (the `oracle-rules` condition) in process: the laws that hold in
-    the state are served, and the planner applies them to the state as it reads it."""
-
-    def __init__(self) -> None:
-        laws = json.loads(ORACLE_RULES.read_text())["principles"]
-        self.laws = [(set(law["actions"]), compile_predicate(law["when"]), law) for law in laws]
-
-    def votes(
-        self,
-        action_type: str,
-        action_text: str,
-        state: Mapping[str, Any],
-        seen: Mapping[str, Any] | None = None,
-    ) -> list[Vote]:
-        return [
-            Vote(law["expect"], law["confidence"], rule_id=str(n), tier="principle")
-            for n, (actions, matches, law) in enumerate(self.laws)
-            if action_type in actions
-            and matches(state)
-            and matches(seen if seen is not None else state)
-        ]
-
-
 def test_a_planner_that_follows_the_true_laws_meets_the_step_limit() -> None:
-    assert _rate("hard", 100, _Laws(), PriorParams()) >= 0.75
+    assert _rate("hard", 100, InProcessRules(ORACLE_RULES), PriorParams()) >= 0.75
 
 
 def test_memory_that_tells_the_truth_helps_and_compliance_scales_it() -> None:
     alone = _rate("medium", 150, Memory(), PriorParams())
-    helped = _rate("medium", 150, _Laws(), PriorParams())
-    deaf = _rate("medium", 150, _Laws(), PriorParams(compliance=0.0))
+    helped = _rate("medium", 150, InProcessRules(ORACLE_RULES), PriorParams())
+    deaf = _rate("medium", 150, InProcessRules(ORACLE_RULES), PriorParams(compliance=0.0))
     assert helped >= alone + 0.2
     assert abs(deaf - alone) <= 0.05
 

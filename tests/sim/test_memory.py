@@ -82,7 +82,7 @@ def test_a_decision_prompt_carries_the_rules_of_its_candidates_states(
     block = memory.prompt_text(candidates)
     assert block.startswith("## Learned Principles (Apply these!)\n\n1. [100%] [AVOID]")
     served = memory.served()
-    assert [tier for tier, _, _ in served] == ["principle"]
+    assert [rule.tier for rule in served] == ["principle"]
     memory.close()
 
 

@@ -27,8 +27,8 @@ from sim_harness.memory import ORACLE_RULES
 
 PHYSICS = SymbolicPhysics()
 LAWS = json.loads(ORACLE_RULES.read_text())["principles"]
-# Boards per difficulty: each law is matched hundreds of times or more at every level (easy
-# boards rarely start with a brick in too early, so they need more of them).
+# Boards per difficulty: every law is matched at every level, and at least 280 times over
+# the three (easy boards rarely start with a brick in too early, so they need more of them).
 BOARDS = {"easy": 80, "medium": 40, "hard": 25}
 WALK = 40  # random steps per board
 

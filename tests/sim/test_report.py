@@ -65,4 +65,4 @@ def test_identical_curves_are_drawn_once_and_the_references_as_bands(tmp_path: P
     assert labels == ["no memory = no-episodic (50%)", "oracle rules (upper bound) (90%)",
                       "physmem (75%)"]  # fmt: skip
     written = write_plots(RUN, tmp_path, "run")
-    assert [p.name for p in written] == ["run-learning.png", "run-ablations.png", "run-scaling.png"]
+    assert [p.name for p in written] == ["run-learning.png", "run-scaling.png"]
