@@ -7,8 +7,9 @@ from typing import Any
 
 import pytest
 
+from sim_harness.baselines import reflect
 from sim_harness.local_service import local_service
-from sim_harness.memory import Factory, PhysMem, Step, reflect
+from sim_harness.memory import Factory, PhysMem, Step
 
 BLOCKED = {
     "action_type": "insert",
