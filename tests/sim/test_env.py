@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 from sim_harness.bricks.env import BrickInsertionEnv
 from sim_harness.bricks.generator import generate
-from sim_harness.memory import Memory, Vote
+from sim_harness.memory import ORACLE_RULES, InProcessRules, Memory, Vote
 from sim_harness.planners.prior import PriorParams, PriorPlanner
 from sim_harness.runner import episode_seed
 
@@ -86,24 +86,15 @@ def test_without_memory_the_prior_lands_near_the_papers_no_memory_rates(
     assert abs(_rate(difficulty, 300, Memory(), PriorParams()) - paper) <= 0.08
 
 
-class _Oracular(Memory):
-    """Votes the truth about inserting: what the board would do."""
-
-    def votes(self, action_type: str, action_text: str, state: Mapping[str, Any]) -> list[Vote]:
-        if action_type != "insert":
-            return []
-        bad = bool(state.get("target_blocked_by_colors")) or (
-            state.get("target_orientation") == "lying" or not state.get("dependencies_satisfied")
-        )
-        return [Vote("failure" if bad else "success", 1.0)]
+def test_a_planner_that_follows_the_true_laws_meets_the_step_limit() -> None:
+    assert _rate("hard", 100, InProcessRules(ORACLE_RULES), PriorParams()) >= 0.75
 
 
 def test_memory_that_tells_the_truth_helps_and_compliance_scales_it() -> None:
-    params = PriorParams(grounding_noise=0.0)
-    alone = _rate("medium", 150, Memory(), params)
-    helped = _rate("medium", 150, _Oracular(), params)
-    deaf = _rate("medium", 150, _Oracular(), PriorParams(grounding_noise=0.0, compliance=0.0))
-    assert helped >= alone + 0.05
+    alone = _rate("medium", 150, Memory(), PriorParams())
+    helped = _rate("medium", 150, InProcessRules(ORACLE_RULES), PriorParams())
+    deaf = _rate("medium", 150, InProcessRules(ORACLE_RULES), PriorParams(compliance=0.0))
+    assert helped >= alone + 0.2
     assert abs(deaf - alone) <= 0.05
 
 
@@ -118,7 +109,13 @@ def test_a_hypothesis_weighs_less_than_a_principle() -> None:
         def __init__(self, testing: bool) -> None:
             self.testing = testing
 
-        def votes(self, action_type: str, text: str, state: Mapping[str, Any]) -> list[Vote]:
+        def votes(
+            self,
+            action_type: str,
+            text: str,
+            state: Mapping[str, Any],
+            seen: Mapping[str, Any] | None = None,
+        ) -> list[Vote]:
             if action_type != "insert":
                 return []
             return [
