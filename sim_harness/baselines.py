@@ -37,7 +37,7 @@ class Direct(Recorded):
     name = "direct"
 
     def __init__(self, client: MemoryClient, k: int = 5) -> None:
-        super().__init__(client, {"episodic": False})
+        super().__init__(client, {"episodic": False}, links="none")
         self.k = k
         self.seen: list[tuple[str, frozenset[str], bool, str]] = []
         self._nearest: dict[tuple[str, str], list[tuple[frozenset[str], bool, str]]] = {}
@@ -103,7 +103,7 @@ class TokenMemory(Recorded):
     name = "token"
 
     def __init__(self, client: MemoryClient, window: int = 20) -> None:
-        super().__init__(client, {"episodic": False})
+        super().__init__(client, {"episodic": False}, links="none")
         self.history: deque[list[tuple[str, bool]]] = deque(maxlen=window)
         self._current: list[tuple[str, bool]] = []
 
@@ -142,7 +142,7 @@ class Reflexion(Recorded):
     name = "reflexion"
 
     def __init__(self, client: MemoryClient, keep: int = 3) -> None:
-        super().__init__(client, {"episodic": False})
+        super().__init__(client, {"episodic": False}, links="none")
         self.reflections: deque[MemoryRule] = deque(maxlen=keep)
         self._episode: list[Step] = []
 

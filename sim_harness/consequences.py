@@ -33,9 +33,9 @@ class Blame:
         turned = action_type == "insert" and state.get("target_orientation") == "lying"
         if action_type in ("insert", "putdown") and color in self.picked and not turned:
             found.append(self.picked[color])
-        if action_type == "pick" and state.get("target_location") == "board":
-            if success and color in self.inserted:
-                found.append(self.inserted[color])
+        removal = action_type == "pick" and state.get("target_location") == "board"
+        if removal and success and color in self.inserted:
+            found.append(self.inserted[color])
         if not success:
             for blocker in state.get("target_blocked_by_colors") or ():
                 if blocker in self.inserted:

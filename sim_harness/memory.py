@@ -20,12 +20,14 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 from physmem_client import MemoryClient
 from physmem_client.models import Action as WireAction
 from physmem_client.models import Context, Experience, Outcome, ServedRule, TaskCard, Transfer
 from physmem_client.predicates import compile_predicate
+
+from sim_harness.consequences import Blame
 
 PRIOR_PRINCIPLES = Path(__file__).parent / "data" / "prior_principles.json"
 ORACLE_RULES = Path(__file__).parent / "data" / "oracle_rules.json"
@@ -37,6 +39,11 @@ TASK = TaskCard(
     actions=["pick", "putdown", "reorient", "insert", "done"],
     key_properties=["target_blocked_by_colors", "dependencies_satisfied", "target_orientation"],
 )
+# How a memory condition's experiences carry their consequences: links the robot reports
+# (sim_harness/consequences.py), links the service infers from the blocked bricks a failure
+# names (the space's ``hindsight`` option), or none at all.
+Links = Literal["reported", "inferred", "none"]
+HINDSIGHT = {"blame_key": "target_blocked_by_colors", "object_key": "color"}
 ABLATIONS: dict[str, dict[str, Any]] = {
     "physmem": {},
     "no-resonance": {"resonance": False},
@@ -45,7 +52,12 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "no-working-memory": {"working_memory": False},
     "no-folding": {"folding": False},
     "no-episodic": {"episodic": False},
+    "no-probes": {"probes": False},
+    "no-hindsight": {},
+    "inferred-hindsight": {},
 }
+# How each PhysMem condition's experiences carry their consequences (default: "reported").
+LINKS: dict[str, Links] = {"no-hindsight": "none", "inferred-hindsight": "inferred"}
 CONDITIONS = ("none", "direct", "token", "reflexion", *ABLATIONS, *FIXED_RULES)
 WORDS_PER_TOKEN = 0.75
 
@@ -74,6 +86,16 @@ class Step:
     error_code: int
     fail_tag: str | None
     applied: tuple[tuple[str, str], ...] = ()  # (tier, rule id) of the rules that were used
+    probe_of: str | None = None  # the rule whose probe this step took
+
+    @property
+    def client_id(self) -> str:
+        return f"sim-{self.episode}-{self.number}"
+
+    @property
+    def color(self) -> str:
+        words = self.action_text.split()
+        return words[-1] if len(words) > 1 else ""
 
 
 class Served(NamedTuple):
@@ -117,6 +139,10 @@ class Memory:
 
     def decision_context(self, candidates: Sequence[Candidate]) -> Context | None:
         """The service's context for a decision, for memories that have one."""
+        return None
+
+    def probe(self, action_type: str, state: Mapping[str, Any]) -> str | None:
+        """The rule memory asks to test by taking this action in this state, if any."""
         return None
 
     def served(self) -> list[Served]:
@@ -179,33 +205,52 @@ def rule_votes(
     return found
 
 
-def _experience(step: Step, client_prefix: str) -> Experience:
+def _experience(step: Step, caused_by: Sequence[str] = ()) -> Experience:
     return Experience(
-        client_id=f"{client_prefix}-{step.episode}-{step.number}",
+        client_id=step.client_id,
         episode=step.episode,
         step=step.number,
-        action=WireAction(type=step.action_type, text=step.action_text),
+        action=WireAction(
+            type=step.action_type,
+            text=step.action_text,
+            args={"color": step.color} if step.color else {},
+        ),
         outcome=Outcome(success=step.success, fail_tag=step.fail_tag, error_code=step.error_code),
         symbolic_state=step.state,
         applied_principles=[rid for tier, rid in step.applied if tier == "principle"],
         applied_hypotheses=[rid for tier, rid in step.applied if tier == "hypothesis"],
+        caused_by=list(caused_by),
+        probe_of=step.probe_of,
     )
 
 
 class Recorded(Memory):
     """Conditions whose experiences are kept by the service, in a space of their own."""
 
-    def __init__(self, client: MemoryClient, config: Mapping[str, Any]) -> None:
+    def __init__(
+        self, client: MemoryClient, config: Mapping[str, Any], links: Links = "reported"
+    ) -> None:
         self.client = client
+        self.links = links
+        if links == "inferred":
+            config = {**config, "hindsight": HINDSIGHT}
         client.create_space(client.space, TASK, dict(config))
-        self.buffer: list[Step] = []
+        self.buffer: list[Experience] = []
         self.last_rho: float | None = None
+        self._blame = Blame()
+
+    def begin(self, episode: str) -> None:
+        self._blame = Blame()
 
     def observe(self, step: Step) -> None:
-        self.buffer.append(step)
+        caused_by: list[str] = []
+        if self.links == "reported":
+            caused_by = self._blame.causes(step.action_type, step.color, step.state, step.success)
+        self._blame.note(step.client_id, step.action_type, step.color, step.success)
+        self.buffer.append(_experience(step, caused_by))
 
     def record(self) -> list[Any]:
-        results = self.client.record_many([_experience(s, "sim") for s in self.buffer])
+        results = self.client.record_many(self.buffer)
         self.buffer = []
         return results
 
@@ -295,9 +340,10 @@ class PhysMem(Recorded):
         name: str,
         config: Mapping[str, Any],
         learn: bool = True,
-        cycle_every: int = 5,
+        cycle_every: int = 1,
+        links: Links = "reported",
     ) -> None:
-        super().__init__(client, config)
+        super().__init__(client, config, links)
         self.name = name
         self.learn = learn
         self.cycle_every = cycle_every
@@ -305,11 +351,25 @@ class PhysMem(Recorded):
         self._surprised = False
         self._reads: dict[tuple[str, str], _Read] = {}
         self._served: dict[str, Served] = {}
+        self._probed: set[str] = set()
         self.context_reads = 0  # answers fetched from the service over the whole run
+        self.probes_taken = 0
 
     def begin(self, episode: str) -> None:
+        super().begin(episode)
         self._reads = {}
         self._served = {}
+        self._probed = set()
+
+    def probe(self, action_type: str, state: Mapping[str, Any]) -> str | None:
+        """A probe the service offered for this action in this state, once per episode and
+        rule: the read that carried it is kept for the episode, the probe is taken once."""
+        for probe in self.read(action_type, state).context.probes:
+            if probe.action_type == action_type and probe.rule_id not in self._probed:
+                self._probed.add(probe.rule_id)
+                self.probes_taken += 1
+                return probe.rule_id
+        return None
 
     def read(self, action_type: str, state: Mapping[str, Any]) -> _Read:
         """The service's context for an action in a state, fetched once per episode."""
@@ -430,7 +490,9 @@ class Factory:
             memory.client.import_rules(Transfer.model_validate({"principles": rules["principles"]}))
             return memory
         if condition in ABLATIONS:
-            return PhysMem(self.client(space), condition, {**self.config, **ABLATIONS[condition]})
+            config = {**self.config, **ABLATIONS[condition]}
+            links = LINKS.get(condition, "reported")
+            return PhysMem(self.client(space), condition, config, links=links)
         raise ValueError(
             f"unknown condition {condition!r}; expected one of {', '.join(CONDITIONS)}"
         )

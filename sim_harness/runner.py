@@ -55,6 +55,7 @@ class EpisodeResult:
     drifted: bool
     stale_served: int
     failures: dict[str, int] = field(default_factory=dict)
+    probes: int = 0  # decisions that took a probe memory offered
 
 
 def failure_kind(state: dict[str, Any], fail_tag: str | None) -> str:
@@ -164,16 +165,19 @@ def _episode(
     number = 0
     success = False
     failures: dict[str, int] = {}
+    probes = 0
     while True:
         candidates = info["candidates"]
         applied: tuple[tuple[str, str], ...] = ()
+        probe_of: str | None = None
         if cell.planner == "oracle":
             text = planner.act(env.world).text
         elif cell.planner == "openai":
             text = planner.choose(observation["text"], candidates, memory, history)
         else:
             choice = planner.choose(candidates, history, memory, rng)
-            text, applied = choice.text, choice.applied
+            text, applied, probe_of = choice.text, choice.applied, choice.probe_of
+            probes += probe_of is not None
         block = memory.prompt_text(candidates)
         base = compose(task=PLANNER_TASK, actions=ACTION_MENU, state=observation["text"])
         memory_tokens.append(tokens(block))
@@ -196,6 +200,7 @@ def _episode(
                 info["error_code"],
                 info["fail_tag"],
                 applied,
+                probe_of,
             )
         )
         number += 1
@@ -216,6 +221,7 @@ def _episode(
         drifted=drifted,
         stale_served=sum(1 for rule in served if rule.rule_id in snapshot) if drifted else 0,
         failures=failures,
+        probes=probes,
     )
     return result, served
 
@@ -270,6 +276,9 @@ def _summary(cell: Cell, results: list[EpisodeResult], seconds: float) -> dict[s
         "prompt_tokens": round(statistics.fmean(r.prompt_tokens for r in results), 1),
         "memory_tokens": round(statistics.fmean(r.memory_tokens for r in results), 1),
         "failures": _total_failures(results),
+        "probe_share": round(
+            sum(r.probes for r in results) / max(1, sum(r.steps for r in results)), 4
+        ),
         "seconds": round(seconds, 2),
         "episodes_per_second": round(len(results) / seconds, 2) if seconds else None,
         "params": PriorParams(**cell.params).as_dict() if cell.planner == "prior" else {},

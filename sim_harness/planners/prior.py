@@ -56,6 +56,7 @@ class PriorParams:
 class Choice:
     text: str
     applied: tuple[tuple[str, str], ...]
+    probe_of: str | None = None  # the rule whose probe this action takes
 
 
 def _misread(state: Mapping[str, Any], noise: float, rng: random.Random) -> dict[str, Any]:
@@ -149,6 +150,15 @@ class PriorPlanner:
                     text, tuple((v.tier, v.rule_id) for v in votes if v.rule_id and v.tier)
                 )
             candidates = [c for c in candidates if c[1]["action_type"] != "done"]
+        if listens:
+            # Memory asks for a targeted test: the planner that follows memory takes it.
+            for text, state, _ in candidates:
+                probe = memory.probe(str(state["action_type"]), state)
+                if probe is not None:
+                    self._lifted = (
+                        text.split()[-1] if state.get("target_location") == "board" else ""
+                    )
+                    return Choice(text, (), probe)
         weights: list[float] = []
         applied: list[list[tuple[str, str]]] = []
         for text, state, then in candidates:
