@@ -1,4 +1,4 @@
-"""`physmem serve | migrate | openapi | consolidate | keys | export | import`."""
+"""`physmem serve | migrate | openapi | consolidate | keys | export | import | mcp`."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from physmem_client.mcp import cli as mcp_cli
 
 from service.auth import Principal
 from service.db.engine import build_engine
@@ -136,6 +137,11 @@ def import_(args: argparse.Namespace, settings: Settings) -> int:
     return 0
 
 
+def mcp(args: argparse.Namespace, settings: Settings) -> int:
+    # A client of a running service like any other: it never opens the database.
+    return mcp_cli.run(args)
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="physmem", description=__doc__)
     commands = top.add_subparsers(dest="command", required=True)
@@ -171,6 +177,9 @@ def parser() -> argparse.ArgumentParser:
     imp.add_argument("space")
     imp.add_argument("file")
     imp.set_defaults(handler=import_)
+    served = commands.add_parser("mcp", help="serve a running service's memory to MCP hosts")
+    mcp_cli.add_arguments(served)
+    served.set_defaults(handler=mcp)
     return top
 
 
