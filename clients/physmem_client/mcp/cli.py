@@ -40,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-level", choices=LEVELS, default="WARNING", help="on stderr")
 
 
-class _Scrubbed(logging.Formatter):
+class ScrubbingFormatter(logging.Formatter):
     """Formats as usual, then blanks the key wherever it shows, tracebacks included."""
 
     def __init__(self, secret: str) -> None:
@@ -54,7 +54,7 @@ class _Scrubbed(logging.Formatter):
 def _log_to_stderr(level: str, secret: str) -> None:
     # stdout carries the protocol on stdio: every log line goes to stderr.
     handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(_Scrubbed(secret))
+    handler.setFormatter(ScrubbingFormatter(secret))
     logging.basicConfig(level=level, handlers=[handler], force=True)
     # httpx logs every request at INFO; only its warnings are news here.
     logging.getLogger("httpx").setLevel(max(logging.WARNING, logging.getLevelName(level)))
