@@ -6,7 +6,10 @@ import json
 import re
 from pathlib import Path
 
-from service.cli import parser
+import pytest
+from physmem_client.mcp import cli
+
+from service.cli import main, parser
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 
@@ -24,3 +27,13 @@ def test_the_readme_host_config_names_a_command_the_cli_takes() -> None:
     args = parser().parse_args(entry["args"])
     assert (args.command, args.transport, args.space) == ("mcp", "stdio", "shelf")
     assert args.key is None  # the key comes from the environment, not the process list
+
+
+def test_without_a_key_neither_command_starts(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.delenv("PHYSMEM_KEY", raising=False)
+    assert main(["mcp", "--server", "http://127.0.0.1:9"]) == 2
+    assert cli.main(["--server", "http://127.0.0.1:9", "--transport", "http"]) == 2
+    said = capsys.readouterr().err.splitlines()
+    assert said == ["physmem mcp: no key: pass --key or set PHYSMEM_KEY"] * 2

@@ -4,7 +4,6 @@ the resources and the prompt; the service's refusals as tool errors; the key now
 from __future__ import annotations
 
 import json
-import subprocess
 from collections.abc import Awaitable, Callable
 from pathlib import Path
 from typing import Any
@@ -228,17 +227,3 @@ def test_a_bad_key_and_no_space_come_back_as_errors(lab: Lab) -> None:
     texts = run(scenario)
     assert bad not in stderr.read_text()
     assert not [text for text in texts if bad in text]
-
-
-def test_without_a_key_it_says_so() -> None:
-    done = subprocess.run(
-        physmem_mcp("--server", "http://127.0.0.1:9"),
-        capture_output=True,
-        text=True,
-        timeout=60,
-        env=child_env(PATH="/usr/bin:/bin"),
-        stdin=subprocess.DEVNULL,
-        check=False,
-    )
-    assert done.returncode == 2
-    assert "PHYSMEM_KEY" in done.stderr
