@@ -28,6 +28,7 @@ from service.operations import keys as key_operations
 from service.operations.keys import Authenticator
 from service.operations.served import ServedCache, SpaceHeads
 from service.ratelimit import RateLimiter
+from service.reflection import endpoints
 from service.settings import Settings
 from service.storage.keyframes import KeyframeStore
 
@@ -69,6 +70,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         database, SpaceLocks(database.engine, settings.data_dir / "locks"), metrics, keyframes
     )
     heads = SpaceHeads(settings.space_cache_seconds)
+    policy = endpoints.EndpointPolicy.of(settings)
+    # Cycles build their drafters without the settings at hand; they obey the process's policy.
+    endpoints.install(policy)
     served = ServedCache()
     database.on_commit(heads.forget)
     database.on_commit(served.forget)
@@ -83,6 +87,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         heads=heads,
         keyframes=keyframes,
         head_revision=head_revision(),
+        endpoints=policy,
     )
 
     @asynccontextmanager

@@ -79,8 +79,10 @@ def consolidate(args: argparse.Namespace, settings: Settings) -> int:
     from service.jobs.locks import SpaceLocks
     from service.metrics import Metrics
     from service.operations.consolidation import authorize
+    from service.reflection import endpoints
     from service.schemas.report import ConsolidationReportRead
 
+    endpoints.install(endpoints.EndpointPolicy.of(settings))
     database = _database(settings)
     with database.unit_of_work(write=False) as session:
         space = authorize(session, CONSOLE, args.space)

@@ -25,6 +25,11 @@ class Settings(BaseSettings):
     sqlite_busy_timeout_ms: int = Field(default=30_000, ge=0)
     reflection: Literal["induction", "openai"] = "induction"
     embedder: Literal["hashing", "minilm"] = "hashing"
+    reflection_base_urls: list[str] = Field(
+        default_factory=list,
+        description="Model endpoints an openai space may use (a JSON list of base URLs; a "
+        "space's base_url must be one of them or below one). Empty: none",
+    )
     scheduler: bool = Field(default=True, description="Run background consolidation in-process")
     scheduler_tick_seconds: float = Field(default=5.0, gt=0)
     rate_limit_per_second: float = Field(default=200.0, ge=0, description="Per key; 0: off")

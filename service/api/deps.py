@@ -19,6 +19,7 @@ from service.metrics import Metrics
 from service.operations.keys import Authenticator
 from service.operations.served import ServedCache, SpaceHeads
 from service.ratelimit import RateLimiter, retry_after_header
+from service.reflection.endpoints import EndpointPolicy
 from service.schemas.common import ErrorBody
 from service.settings import Settings
 from service.storage.keyframes import KeyframeStore
@@ -38,6 +39,7 @@ class Runtime:
     heads: SpaceHeads
     keyframes: KeyframeStore
     head_revision: str | None
+    endpoints: EndpointPolicy
 
 
 # The dependencies below are ``async def`` on purpose: FastAPI runs a plain ``def`` dependency

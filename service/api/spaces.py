@@ -21,7 +21,7 @@ def create_space(
             "reflection": state.settings.reflection,
             "embedder": state.settings.embedder,
         }
-        space = spaces.create(db, who, body, defaults)
+        space = spaces.create(db, who, body, defaults, state.endpoints)
         response.headers["ETag"] = spaces.etag(space)
         return spaces.read(space)
 
@@ -49,10 +49,11 @@ def update_space(
     work: WorkDep,
     who: PrincipalDep,
     response: Response,
+    state: RuntimeDep,
     if_match: IfMatch = None,
 ) -> SpaceRead:
     with work as db:
-        found = spaces.update(db, who, space, body, if_match)
+        found = spaces.update(db, who, space, body, if_match, state.endpoints)
         response.headers["ETag"] = spaces.etag(found)
         return spaces.read(found)
 

@@ -33,10 +33,18 @@ def allowed(principal: Principal, name: str, permission: Permission) -> None:
         raise Forbidden(f"this key is not scoped to space {name!r}")
 
 
-def space_for(session: Session, principal: Principal, name: str, permission: Permission) -> Space:
-    """The space a request acts on, once the key is allowed to act on it."""
+def space_for(
+    session: Session,
+    principal: Principal,
+    name: str,
+    permission: Permission,
+    *,
+    lock: bool = False,
+) -> Space:
+    """The space a request acts on, once the key is allowed to act on it; ``lock`` holds its
+    row until the transaction ends (for a check-then-write such as If-Match)."""
     allowed(principal, name, permission)
-    space = SpaceRepository(session).by_name(name)
+    space = SpaceRepository(session).by_name(name, lock=lock)
     if space is None:
         raise NotFound(f"no space {name!r}")
     return space

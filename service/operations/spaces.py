@@ -7,6 +7,7 @@ from service.auth import Permission, Principal
 from service.errors import Conflict, Forbidden, Invalid, PreconditionFailed
 from service.models import Space
 from service.operations.common import encode_cursor, require, space_for, str_cursor
+from service.reflection.endpoints import EndpointPolicy
 from service.repositories.spaces import SpaceRepository
 from service.schemas.common import Page
 from service.schemas.space import SpaceConfig, SpaceCreate, SpaceRead, SpaceUpdate, TaskCard
@@ -38,7 +39,11 @@ def check_if_match(if_match: str | None, current: str) -> None:
 
 
 def create(
-    session: Session, principal: Principal, body: SpaceCreate, defaults: dict[str, object]
+    session: Session,
+    principal: Principal,
+    body: SpaceCreate,
+    defaults: dict[str, object],
+    endpoints: EndpointPolicy,
 ) -> Space:
     """A new space; ``defaults`` (the service's reflection and embedder) fill what the body
     leaves out."""
@@ -49,6 +54,7 @@ def create(
     if repository.by_name(body.name) is not None:
         raise Conflict(f"space {body.name!r} exists")
     config = _validated({**defaults, **body.config.model_dump(exclude_none=True)})
+    _check_endpoint(config, endpoints)
     return repository.add(
         Space(
             name=body.name,
@@ -87,16 +93,38 @@ def _validated(config: dict[str, object]) -> SpaceConfig:
         raise Invalid(f"config: {problems}") from error
 
 
+def _check_endpoint(config: SpaceConfig, endpoints: EndpointPolicy) -> None:
+    """422 unless the service allows the model endpoint and key variable the config names."""
+    if config.openai is None:
+        return
+    problem = endpoints.url_problem(str(config.openai.base_url))
+    if problem is not None:
+        raise Invalid(f"config.openai.base_url: {problem}")
+    name = config.openai.api_key_env
+    problem = None if name is None else endpoints.key_problem(name)
+    if problem is not None:
+        raise Invalid(f"config.openai.api_key_env: {problem}")
+
+
 def update(
-    session: Session, principal: Principal, name: str, body: SpaceUpdate, if_match: str | None
+    session: Session,
+    principal: Principal,
+    name: str,
+    body: SpaceUpdate,
+    if_match: str | None,
+    endpoints: EndpointPolicy,
 ) -> Space:
-    space = space_for(session, principal, name, Permission.SPACE_CONFIGURE)
+    space = space_for(session, principal, name, Permission.SPACE_CONFIGURE, lock=True)
     check_if_match(if_match, etag(space))
     if body.task is not None:
         space.task = body.task.model_dump(mode="json")
     if body.config is not None:
-        merged = {**space.config, **body.config.model_dump(exclude_none=True)}
-        space.config = _validated(merged).model_dump(mode="json")
+        patch = body.config.model_dump(exclude_none=True)
+        merged = _validated({**space.config, **patch})
+        # A config stored before the allow-list changed is judged when its backend is touched.
+        if "openai" in patch or "reflection" in patch:
+            _check_endpoint(merged, endpoints)
+        space.config = merged.model_dump(mode="json")
     space.version += 1
     SpaceRepository(session).configured(space.id)
     session.flush()

@@ -34,8 +34,11 @@ class SpaceRepository:
         row = self.session.execute(_HEAD.where(Space.name == name)).one_or_none()
         return None if row is None else SpaceHead(*row)
 
-    def by_name(self, name: str) -> Space | None:
-        return self.session.scalars(select(Space).where(Space.name == name)).one_or_none()
+    def by_name(self, name: str, *, lock: bool = False) -> Space | None:
+        query = select(Space).where(Space.name == name)
+        if lock:
+            query = query.with_for_update()
+        return self.session.scalars(query).one_or_none()
 
     def page(self, names: Collection[str] | None, after: str | None, limit: int) -> Sequence[Space]:
         query = select(Space).order_by(Space.name).limit(limit)

@@ -24,10 +24,15 @@ class OpenAIReflection(Strict):
     that holds it (unset for local servers that need none).
     """
 
-    base_url: HttpUrl = Field(description="Ends before /chat/completions, e.g. http://host/v1")
+    base_url: HttpUrl = Field(
+        description="Ends before /chat/completions, e.g. http://host/v1; must be on the "
+        "service's PHYSMEM_REFLECTION_BASE_URLS"
+    )
     model: str = Field(min_length=1, max_length=200)
     api_key_env: str | None = Field(
-        default=None, pattern=r"^[A-Za-z_][A-Za-z0-9_]{0,127}$", description="Env var with key"
+        default=None,
+        pattern=r"^[A-Za-z_][A-Za-z0-9_]{0,127}$",
+        description="Env var with the key; its name must start with PHYSMEM_LLM_",
     )
     timeout_seconds: float = Field(default=60.0, gt=0, le=600)
     max_retries: int = Field(default=2, ge=0, le=10)

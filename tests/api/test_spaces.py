@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
-from service.schemas.space import SpaceConfig, SpaceConfigPatch
+import threading
+
+from service.auth import Principal
+from service.db.engine import build_engine
+from service.db.session import Database
+from service.errors import PreconditionFailed
+from service.operations import spaces
+from service.reflection.endpoints import EndpointPolicy
+from service.schemas.space import SpaceConfig, SpaceConfigPatch, SpaceUpdate
+from service.settings import Settings
 from tests.conftest import Api, experience
 
 
@@ -83,3 +92,40 @@ def test_list_pages_by_name(api: Api) -> None:
     rest = api.get("/v1/spaces", params={"cursor": first["next_cursor"]}).json()
     assert [s["name"] for s in rest["items"]] == ["c"]
     assert rest["next_cursor"] is None
+
+
+def test_two_patches_with_one_etag_cannot_both_win(api: Api, app_settings: Settings) -> None:
+    """The second PATCH waits for the first to commit, then sees its ETag is stale."""
+    api.space()
+    etag = api.get("/v1/spaces/lab").headers["etag"]
+    database = Database(build_engine(app_settings))
+    admin = Principal(key_id="test", role="admin", spaces=None)
+    answers: list[str] = []
+
+    def patch(n_max: int) -> None:
+        body = SpaceUpdate(config=SpaceConfigPatch(n_max=n_max))
+        try:
+            with database.unit_of_work() as session:
+                spaces.update(session, admin, "lab", body, etag, EndpointPolicy())
+            answers.append("won")
+        except PreconditionFailed:
+            answers.append("412")
+
+    try:
+        with database.unit_of_work() as session:
+            spaces.update(
+                session,
+                admin,
+                "lab",
+                SpaceUpdate(config=SpaceConfigPatch(n_max=111)),
+                etag,
+                EndpointPolicy(),
+            )
+            late = threading.Thread(target=patch, args=(222,))
+            late.start()
+            late.join(0.5)  # it is now waiting for this transaction
+        late.join(30)
+    finally:
+        database.dispose()
+    assert answers == ["412"]
+    assert api.get("/v1/spaces/lab").json()["config"]["n_max"] == 111

@@ -6,10 +6,15 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
+from sqlalchemy import create_engine, update
 
+from service.models import Space
+from service.settings import Settings
 from tests.chat_server import Answer, ChatServer, chat_server, reply
-from tests.conftest import Api, experience
+from tests.conftest import ADMIN, Api, experience
 from tests.images import png_base64
+
+DEAD = "http://127.0.0.1:9/v1"
 
 BLOCKED = {"key": "blocked_by", "op": "nonempty"}
 GOOD = {
@@ -31,6 +36,11 @@ GOOD = {
 def chat() -> Iterator[ChatServer]:
     with chat_server() as server:
         yield server
+
+
+@pytest.fixture
+def app_settings(migrated: Settings, chat: ChatServer) -> Settings:
+    return migrated.model_copy(update={"reflection_base_urls": [chat.base_url, DEAD]})
 
 
 def _space(api: Api, chat: ChatServer, **openai: Any) -> None:
@@ -204,7 +214,7 @@ def test_a_slow_endpoint_times_out_and_the_space_falls_back_to_induction(
 def test_without_fallback_a_dead_endpoint_drafts_nothing_and_keeps_the_news(
     api: Api, chat: ChatServer
 ) -> None:
-    _space(api, chat, base_url="http://127.0.0.1:9/v1", fallback="none", max_retries=1)
+    _space(api, chat, base_url=DEAD, fallback="none", max_retries=1)
     _record(api)
     report = _consolidate(api)
     assert report["drafted"] == 0
@@ -254,9 +264,9 @@ def test_a_model_without_vision_gets_text_only(api: Api, chat: ChatServer) -> No
 def test_the_key_comes_from_the_environment_and_is_never_stored(
     api: Api, chat: ChatServer, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setenv("LAB_LLM_KEY", "sk-test-secret")
+    monkeypatch.setenv("PHYSMEM_LLM_LAB_KEY", "sk-test-secret")
     chat.script(reply(GOOD))
-    _space(api, chat, api_key_env="LAB_LLM_KEY")
+    _space(api, chat, api_key_env="PHYSMEM_LLM_LAB_KEY")
     _record(api)
     _consolidate(api)
     assert chat.headers[0]["Authorization"] == "Bearer sk-test-secret"
@@ -268,3 +278,115 @@ def test_openai_without_its_settings_is_a_422(api: Api) -> None:
     response = api.post("/v1/spaces", json=body)
     assert response.status_code == 422
     assert "openai" in response.json()["detail"]
+
+
+@pytest.mark.parametrize("name", ["PHYSMEM_ADMIN_KEY", "LAB_LLM_KEY", "PHYSMEM_LLM_", "HOME"])
+def test_a_space_may_name_only_a_model_key_variable(api: Api, chat: ChatServer, name: str) -> None:
+    body = {
+        "name": "lab",
+        "task": {"name": "lab"},
+        "config": {
+            "reflection": "openai",
+            "openai": {"base_url": chat.base_url, "model": "m", "api_key_env": name},
+        },
+    }
+    response = api.post("/v1/spaces", json=body)
+    assert response.status_code == 422, response.text
+    assert response.json()["detail"].startswith("config.openai.api_key_env: must name")
+    assert "PHYSMEM_LLM_" in response.json()["detail"]
+
+
+def test_no_service_setting_is_named_like_a_model_key() -> None:
+    from service.reflection.endpoints import KEY_PREFIX
+
+    assert not [n for n in Settings.model_fields if f"PHYSMEM_{n.upper()}".startswith(KEY_PREFIX)]
+
+
+@pytest.mark.parametrize(
+    "url",
+    [
+        "http://attacker.example/v1",
+        "http://127.0.0.1:1/v1",  # the right host, another port
+        "http://user@127.0.0.1:{port}/v1",  # credentials hide where it goes
+    ],
+)
+def test_a_base_url_off_the_allow_list_is_a_422(api: Api, chat: ChatServer, url: str) -> None:
+    openai = {"base_url": url.format(port=chat.port), "model": "m"}
+    created = api.post(
+        "/v1/spaces",
+        json={
+            "name": "lab",
+            "task": {"name": "lab"},
+            "config": {"reflection": "openai", "openai": openai},
+        },
+    )
+    assert created.status_code == 422, created.text
+    assert created.json()["detail"].startswith("config.openai.base_url: ")
+    _space(api, chat)
+    patched = api.patch("/v1/spaces/lab", json={"config": {"openai": openai}})
+    assert patched.status_code == 422
+    assert (
+        "PHYSMEM_REFLECTION_BASE_URLS" in patched.json()["detail"]
+        or "credentials" in (patched.json()["detail"])
+    )
+
+
+def test_without_an_allow_list_no_space_may_use_a_model(migrated: Settings) -> None:
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+
+    with TestClient(create_app(migrated)) as client:
+        api = Api(client, ADMIN)
+        response = api.post(
+            "/v1/spaces",
+            json={
+                "name": "lab",
+                "task": {"name": "lab"},
+                "config": {
+                    "reflection": "openai",
+                    "openai": {"base_url": "http://127.0.0.1:8080/v1", "model": "m"},
+                },
+            },
+        )
+    assert response.status_code == 422
+    assert "no model endpoint is allowed" in response.json()["detail"]
+
+
+def _store_openai(settings: Settings, **openai: Any) -> None:
+    """A config written before these checks existed, straight into the database."""
+    engine = create_engine(settings.resolved_database_url())
+    with engine.begin() as connection:
+        config = connection.execute(Space.__table__.select()).one().config
+        config["openai"] = {**config["openai"], **openai}
+        connection.execute(update(Space).values(config=config))
+    engine.dispose()
+
+
+def test_a_stored_config_naming_the_admin_key_never_sends_it(
+    api: Api, chat: ChatServer, app_settings: Settings, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("PHYSMEM_ADMIN_KEY", ADMIN)
+    chat.script(reply(GOOD))
+    _space(api, chat)
+    _store_openai(app_settings, api_key_env="PHYSMEM_ADMIN_KEY")
+    _record(api)
+    assert _consolidate(api)["drafted"] == 1
+    assert chat.headers, "the endpoint was not asked"
+    assert all("Authorization" not in h for h in chat.headers)
+
+
+def test_a_stored_base_url_off_the_allow_list_is_never_called(
+    api: Api, chat: ChatServer, app_settings: Settings
+) -> None:
+    with chat_server() as elsewhere:
+        elsewhere.script(reply(GOOD))
+        _space(api, chat, fallback="none")
+        _store_openai(app_settings, base_url=elsewhere.base_url)
+        _record(api)
+        report = _consolidate(api)
+        assert elsewhere.requests == []
+    assert chat.requests == []
+    assert report["drafted"] == 0
+    assert set(_llm(report)["failed"]) == {"endpoint_not_allowed"}
+    assert api.get("/v1/spaces/lab").json()["pending_surprises"] >= 1
