@@ -83,6 +83,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         metrics=metrics,
         consolidator=consolidator,
         limiter=RateLimiter(settings.rate_limit_per_second, settings.rate_limit_burst),
+        failures=RateLimiter(settings.auth_failures_per_second, settings.auth_failure_burst),
         served=served,
         heads=heads,
         keyframes=keyframes,

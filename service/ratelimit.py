@@ -1,4 +1,5 @@
-"""Per-key token buckets: each key may make ``rate`` requests a second, in bursts of ``burst``.
+"""Token buckets: each key (an API key, or a client address for failed authentications) may
+spend ``rate`` tokens a second, in bursts of ``burst``.
 
 Buckets live in the process, so with several replicas a key's allowance is per replica.
 """
@@ -26,7 +27,15 @@ class RateLimiter:
         self._max_keys = max_keys
 
     def take(self, key: str, now: float | None = None) -> float:
-        """0.0 when the request may go ahead, else the seconds until it may."""
+        """0.0 when the request may go ahead (it spends a token), else the seconds until it
+        may."""
+        return self._spend(key, 1.0, now)
+
+    def wait(self, key: str, now: float | None = None) -> float:
+        """What ``take`` would answer, without spending anything."""
+        return self._spend(key, 0.0, now)
+
+    def _spend(self, key: str, cost: float, now: float | None) -> float:
         if self.rate <= 0:
             return 0.0
         now = time.monotonic() if now is None else now
@@ -39,7 +48,7 @@ class RateLimiter:
             bucket.tokens = min(self.burst, bucket.tokens + (now - bucket.stamp) * self.rate)
             bucket.stamp = now
             if bucket.tokens >= 1.0:
-                bucket.tokens -= 1.0
+                bucket.tokens -= cost
                 return 0.0
             return (1.0 - bucket.tokens) / self.rate
 

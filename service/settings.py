@@ -34,6 +34,10 @@ class Settings(BaseSettings):
     scheduler_tick_seconds: float = Field(default=5.0, gt=0)
     rate_limit_per_second: float = Field(default=200.0, ge=0, description="Per key; 0: off")
     rate_limit_burst: int = Field(default=400, ge=1)
+    auth_failures_per_second: float = Field(
+        default=1.0, ge=0, description="Failed key lookups per client address; 0: off"
+    )
+    auth_failure_burst: int = Field(default=20, ge=1)
     cors_origins: list[str] = Field(default_factory=list, description="Empty: CORS off")
     space_cache_seconds: float = Field(
         default=1.0,

@@ -13,7 +13,7 @@ from sqlalchemy.orm import Session
 
 from service.auth import Principal
 from service.db.session import Database
-from service.errors import TooManyRequests
+from service.errors import TooManyRequests, Unauthenticated
 from service.jobs.consolidation import Consolidator
 from service.metrics import Metrics
 from service.operations.keys import Authenticator
@@ -35,6 +35,8 @@ class Runtime:
     metrics: Metrics
     consolidator: Consolidator
     limiter: RateLimiter
+    # Failed authentications per client address, spent before a key is looked up.
+    failures: RateLimiter
     served: ServedCache
     heads: SpaceHeads
     keyframes: KeyframeStore
@@ -112,7 +114,7 @@ class KeyBearer(HTTPBearer):
         secret = credentials.credentials if credentials else None
         who = state.authenticator.cached(secret)
         if who is None:
-            who = await run_in_threadpool(state.authenticator, secret)
+            who = await self._looked_up(request, state, secret)
         wait = state.limiter.take(who.key_id)
         if wait > 0:
             raise TooManyRequests(
@@ -120,6 +122,24 @@ class KeyBearer(HTTPBearer):
                 headers={"Retry-After": retry_after_header(wait)},
             )
         return who
+
+    @staticmethod
+    async def _looked_up(request: Request, state: Runtime, secret: str | None) -> Principal:
+        """A key not in the cache costs a database lookup on a worker thread: an address
+        that keeps guessing wrong waits before it may cost another."""
+        address = request.client.host if request.client else "unknown"
+        wait = state.failures.wait(address)
+        if wait > 0:
+            raise TooManyRequests(
+                "too many failed authentications from this address; retry later",
+                headers={"Retry-After": retry_after_header(wait)},
+            )
+        try:
+            found: Principal = await run_in_threadpool(state.authenticator, secret)
+        except Unauthenticated:
+            state.failures.take(address)
+            raise
+        return found
 
 
 principal = KeyBearer()
@@ -138,7 +158,7 @@ _MESSAGES = {
     412: "If-Match names an old version",
     413: "Body larger than the configured limit",
     422: "The request is invalid; detail says where",
-    429: "The key is over its request rate; see Retry-After",
+    429: "The key, or an address that failed to authenticate, is over its rate; see Retry-After",
     503: "The database is unavailable",
 }
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import re
+import time
 from pathlib import Path
 from typing import Any
 
@@ -180,3 +181,58 @@ def test_secrets_never_reach_the_log(database_url: str, tmp_path: Path) -> None:
     for value in (ADMIN, secret, "pm_wrong_guess"):
         assert value not in log
     assert secret not in listed
+
+
+def test_failed_authentications_are_limited_per_address_before_the_lookup(
+    migrated: Settings, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from service.operations.keys import Authenticator
+
+    looked_up: list[str] = []
+    real = Authenticator._lookup
+
+    def counting(self: Authenticator, wanted: str) -> Any:
+        looked_up.append(wanted)
+        return real(self, wanted)
+
+    monkeypatch.setattr(Authenticator, "_lookup", counting)
+    settings = migrated.model_copy(
+        update={"auth_failures_per_second": 0.01, "auth_failure_burst": 5}
+    )
+    with TestClient(create_app(settings)) as client:
+        answers = [
+            client.get("/v1/spaces", headers={"Authorization": f"Bearer pm_guess_{n}"})
+            for n in range(12)
+        ]
+        assert [a.status_code for a in answers] == [401] * 5 + [429] * 7
+        assert len(looked_up) == 5  # the guesses past the allowance cost no lookup
+        assert int(answers[-1].headers["retry-after"]) >= 1
+        assert "failed authentications" in answers[-1].json()["detail"]
+        # Another address is not held back by this one's guesses.
+        other = TestClient(client.app, client=("10.0.0.9", 5000))
+        assert other.get(
+            "/v1/spaces", headers={"Authorization": f"Bearer {ADMIN}"}
+        ).status_code == (200)
+
+
+@pytest.mark.parametrize("database_url", ["sqlite"], indirect=True)
+def test_failed_authentications_are_limited_on_a_real_server(
+    database_url: str, tmp_path: Path
+) -> None:
+    env = {"PHYSMEM_AUTH_FAILURES_PER_SECOND": "1", "PHYSMEM_AUTH_FAILURE_BURST": "3"}
+    server = Server(database_url, tmp_path, ADMIN, env).start()
+    try:
+        with httpx.Client(base_url=server.url, timeout=10) as client:
+            codes = [
+                client.get("/v1/spaces", headers={"Authorization": f"Bearer pm_guess_{n}"})
+                for n in range(6)
+            ]
+            assert [c.status_code for c in codes[:3]] == [401, 401, 401]
+            limited = codes[-1]
+            assert limited.status_code == 429
+            assert int(limited.headers["retry-after"]) >= 1
+            time.sleep(float(limited.headers["retry-after"]))
+            again = client.get("/v1/spaces", headers={"Authorization": "Bearer pm_guess_late"})
+            assert again.status_code == 401  # the allowance refills
+    finally:
+        server.stop()
