@@ -45,7 +45,7 @@ def record_experiences(
     batch = isinstance(body, ExperienceBatch)
     items = body.experiences if isinstance(body, ExperienceBatch) else [body]
     # Images are decoded before the write transaction opens, so no lock waits on Pillow.
-    frames = experiences.check_keyframes(state.keyframes, items)
+    frames = experiences.check_keyframes(state.keyframes, items, who, space)
     # The operation runs its own two transactions: it decides before it takes the write lock.
     recorded = experiences.record(
         state.database,

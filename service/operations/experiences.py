@@ -19,6 +19,7 @@ from service.loop.resonance import active_rules, resonance
 from service.loop.rules import Observed, RuleView
 from service.models import Experience, Rule
 from service.operations.common import (
+    allowed,
     config_of,
     content_hash,
     encode_cursor,
@@ -101,9 +102,16 @@ class Recorded:
 Frames = list[list[Checked | None]]
 
 
-def check_keyframes(store: KeyframeStore, items: Sequence[ExperienceCreate]) -> Frames:
+def check_keyframes(
+    store: KeyframeStore,
+    items: Sequence[ExperienceCreate],
+    principal: Principal,
+    space_name: str,
+) -> Frames:
     """Decode every inline keyframe of a request before anything is written: one bad image
-    and the whole request is a 422 with nothing stored. ``None`` marks a URI keyframe."""
+    and the whole request is a 422 with nothing stored. ``None`` marks a URI keyframe.
+    A key that may not write to the space gets its 403 before any image is opened."""
+    allowed(principal, space_name, Permission.EXPERIENCE_WRITE)
     checked: Frames = []
     for index, item in enumerate(items):
         frames = item.observation.keyframes
@@ -181,7 +189,7 @@ def record(
     """
     if len(items) > max_batch:
         raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
-    checked = check_keyframes(store, items) if frames is None else frames
+    checked = check_keyframes(store, items, principal, space_name) if frames is None else frames
     for attempt in range(ATTEMPTS):
         with database.unit_of_work(write=False) as session:
             prepared = _prepare(session, principal, space_name, items, cache, store, checked)

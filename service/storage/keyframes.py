@@ -20,11 +20,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from PIL import Image
+from PIL import Image, UnidentifiedImageError
 
 from service.errors import Invalid
 
 MEDIA_TYPES = {"PNG": "image/png", "JPEG": "image/jpeg", "WEBP": "image/webp"}
+# Only these decoders ever see a robot's bytes; Pillow's other formats are never tried.
+FORMATS = tuple(MEDIA_TYPES)
 EXTENSIONS = {"image/png": "png", "image/jpeg": "jpg", "image/webp": "webp"}
 _REF = re.compile(r"^(?P<space>[0-9]+)/(?P<name>[0-9a-f]{64}\.(?:png|jpg|webp))$")
 
@@ -61,15 +63,17 @@ class KeyframeStore:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error", Image.DecompressionBombWarning)
-                with Image.open(io.BytesIO(data)) as probe:
+                with Image.open(io.BytesIO(data), formats=FORMATS) as probe:
                     kind, (width, height) = probe.format, probe.size
                     if width * height > self.max_pixels:
                         raise Invalid(f"{where}.data: {width}x{height} pixels is too many")
                     probe.verify()
-                with Image.open(io.BytesIO(data)) as image:
+                with Image.open(io.BytesIO(data), formats=FORMATS) as image:
                     image.load()  # verify() does not decode the pixels; this does
         except Invalid:
             raise
+        except UnidentifiedImageError as error:
+            raise Invalid(f"{where}.data: not a decodable PNG, JPEG or WebP image") from error
         except Exception as error:  # Pillow raises many kinds for a broken file
             raise Invalid(
                 f"{where}.data: not a decodable image ({type(error).__name__})"

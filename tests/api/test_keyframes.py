@@ -71,7 +71,8 @@ def test_jpeg_and_uri_keyframes(api: Api) -> None:
         ({"data": "not base64!!"}, "base64"),
         ({"data": base64.b64encode(b"plain text, not an image").decode()}, "decodable"),
         ({"data": base64.b64encode(png_bytes(1)[:40]).decode()}, "decodable"),
-        ({"data": base64.b64encode(png_bytes(1, kind="GIF")).decode()}, "GIF"),
+        ({"data": base64.b64encode(png_bytes(1, kind="GIF")).decode()}, "PNG, JPEG or WebP"),
+        ({"data": base64.b64encode(png_bytes(1, kind="BMP")).decode()}, "PNG, JPEG or WebP"),
         ({"data": png_base64(1), "media_type": "image/jpeg"}, "media_type"),
         ({"data": png_base64(1), "uri": "https://x.example/a.png"}, "either"),
         ({"role": "before"}, "either"),
@@ -123,3 +124,45 @@ def test_keyframes_stay_in_their_space(api: Api) -> None:
     assert api.get(f"/v1/spaces/other/keyframes/{name}").status_code == 404
     assert api.get(f"/v1/spaces/lab/keyframes/{'0' * 64}.png").status_code == 404
     assert api.get("/v1/spaces/lab/keyframes/..%2F..%2Fphysmem.db").status_code in {404, 422}
+
+
+@pytest.mark.parametrize("role", ["planner", "robot-elsewhere"])
+def test_a_key_that_may_not_write_gets_403_before_any_image_is_opened(
+    api: Api, role: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from service.storage import keyframes
+
+    api.space()
+    api.space("other")
+    opened: list[object] = []
+    monkeypatch.setattr(keyframes.Image, "open", lambda *a, **k: opened.append(a))
+    key = api.new_key("robot", ["other"]) if role == "robot-elsewhere" else api.new_key("planner")
+    response = _post(api.as_key(key), {"data": png_base64(1)})
+    assert response.status_code == 403
+    assert opened == []
+
+
+def test_only_png_jpeg_and_webp_decoders_see_the_bytes(
+    api: Api, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from PIL import BmpImagePlugin, GifImagePlugin, TiffImagePlugin
+
+    api.space()
+    tried: list[str] = []
+    for plugin in (
+        BmpImagePlugin.BmpImageFile,
+        GifImagePlugin.GifImageFile,
+        TiffImagePlugin.TiffImageFile,
+    ):
+        real = plugin._open
+
+        def spy(self: object, real: object = real, name: str = plugin.format) -> None:
+            tried.append(name)
+            real(self)  # type: ignore[operator]
+
+        monkeypatch.setattr(plugin, "_open", spy)
+    for kind in ("BMP", "GIF", "TIFF"):
+        data = base64.b64encode(png_bytes(1, kind=kind)).decode()
+        assert _post(api, {"data": data}).status_code == 422
+    assert tried == []
+    assert _post(api, {"data": png_base64(2)}).status_code == 201
