@@ -4,10 +4,25 @@ from __future__ import annotations
 
 import threading
 from collections import defaultdict
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping
 from typing import Any
 
 Labels = tuple[tuple[str, str], ...]
+Shown = Callable[[Labels], bool]
+
+
+def _everything(_: Labels) -> bool:
+    return True
+
+
+def of_spaces(spaces: Collection[str] | None) -> Shown:
+    """Which series a key may see: all of them, or (a key scoped to some spaces) only those
+    labelled with one of its spaces; process-wide series add up every space, so they go."""
+    if spaces is None:
+        return _everything
+    wanted = frozenset(spaces)
+    return lambda labels: any(k == "space" and v in wanted for k, v in labels)
+
 
 LATENCY_BUCKETS = (0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0)
 
@@ -37,11 +52,11 @@ class Counter:
     def value(self, **labels: str) -> float:
         return self._values.get(tuple(sorted(labels.items())), 0.0)
 
-    def render(self) -> list[str]:
+    def render(self, shown: Shown = _everything) -> list[str]:
         lines = [f"# HELP {self.name} {self.help}", f"# TYPE {self.name} counter"]
         with self._lock:
             items = sorted(self._values.items())
-        lines += [f"{self.name}{_labels(k)} {v:g}" for k, v in items]
+        lines += [f"{self.name}{_labels(k)} {v:g}" for k, v in items if shown(k)]
         return lines
 
 
@@ -62,10 +77,10 @@ class Histogram:
             counts[-1] += 1
             self._sums[key] += value
 
-    def render(self) -> list[str]:
+    def render(self, shown: Shown = _everything) -> list[str]:
         lines = [f"# HELP {self.name} {self.help}", f"# TYPE {self.name} histogram"]
         with self._lock:
-            items = sorted((k, list(v)) for k, v in self._counts.items())
+            items = sorted((k, list(v)) for k, v in self._counts.items() if shown(k))
             sums = dict(self._sums)
         for key, counts in items:
             for bound, count in zip(self.buckets, counts, strict=False):
@@ -121,7 +136,7 @@ class Metrics:
         if llm.get("fallbacks"):
             self.llm_fallbacks.inc(llm["fallbacks"], space=space)
 
-    def render(self, gauges: list[str]) -> str:
+    def render(self, gauges: list[str], shown: Shown = _everything) -> str:
         lines: list[str] = []
         for instrument in (
             self.requests,
@@ -134,7 +149,7 @@ class Metrics:
             self.llm_failures,
             self.llm_fallbacks,
         ):
-            lines += instrument.render()
-        lines += self.latency.render()
+            lines += instrument.render(shown)
+        lines += self.latency.render(shown)
         lines += gauges
         return "\n".join(lines) + "\n"

@@ -10,6 +10,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from service.api.deps import PrincipalDep, RuntimeDep, errors
 from service.auth import Permission
 from service.db.migrate import current_revision
+from service.metrics import of_spaces
 from service.operations.common import require
 from service.operations.gauges import gauges
 
@@ -58,10 +59,12 @@ def readyz(state: RuntimeDep) -> Any:
     },
 )
 def metrics(state: RuntimeDep, who: PrincipalDep) -> PlainTextResponse:
-    """Prometheus text format: requests, latency, experiences, rules per tier."""
+    """Prometheus text format: requests, latency, experiences, rules per tier. A key scoped
+    to some spaces sees only the series of those spaces."""
     require(who, Permission.METRICS_READ)
     with state.database.unit_of_work(write=False) as session:
-        lines = gauges(session)
+        lines = gauges(session, who.spaces)
     return PlainTextResponse(
-        state.metrics.render(lines), media_type="text/plain; version=0.0.4; charset=utf-8"
+        state.metrics.render(lines, of_spaces(who.spaces)),
+        media_type="text/plain; version=0.0.4; charset=utf-8",
     )

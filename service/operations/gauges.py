@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 from sqlalchemy.orm import Session
 
 from service.metrics import Labels, gauge
@@ -10,15 +12,20 @@ from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceRepository
 
 
-def gauges(session: Session) -> list[str]:
-    names = SpaceRepository(session).names()
+def gauges(session: Session, spaces: Collection[str] | None = None) -> list[str]:
+    """The gauges of every space, or only of ``spaces`` (a key scoped to them)."""
+    names = {
+        i: n for i, n in SpaceRepository(session).names().items() if spaces is None or n in spaces
+    }
     experiences: list[tuple[Labels, float]] = [
-        ((("space", names.get(s, str(s))),), float(c))
+        ((("space", names[s]),), float(c))
         for s, c in ExperienceRepository(session).counts_all_spaces()
+        if s in names
     ]
     rules: list[tuple[Labels, float]] = [
-        ((("space", names.get(s, str(s))), ("status", st), ("tier", t)), float(c))
+        ((("space", names[s]), ("status", st), ("tier", t)), float(c))
         for s, t, st, c in RuleRepository(session).counts_all_spaces()
+        if s in names
     ]
     return [
         *gauge("physmem_spaces", "Spaces", [((), float(len(names)))]),

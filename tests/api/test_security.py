@@ -236,3 +236,20 @@ def test_failed_authentications_are_limited_on_a_real_server(
             assert again.status_code == 401  # the allowance refills
     finally:
         server.stop()
+
+
+def test_metrics_show_a_scoped_key_only_its_spaces(api: Api) -> None:
+    for name in ("lab", "secret-project"):
+        api.space(name)
+        assert api.post(f"/v1/spaces/{name}/experiences", json=experience()).status_code == 201
+    everything = api.get("/metrics").text
+    assert 'space="secret-project"' in everything
+    assert "physmem_spaces 2" in everything
+    scoped = api.as_key(api.new_key("operator", ["lab"])).get("/metrics")
+    assert scoped.status_code == 200
+    assert "secret-project" not in scoped.text
+    assert 'physmem_experiences{space="lab"} 1' in scoped.text
+    assert 'physmem_experiences_recorded_total{space="lab"} 1' in scoped.text
+    assert "physmem_spaces 1" in scoped.text
+    # Process-wide series add up every space, so a scoped key does not get them.
+    assert "physmem_http_requests_total{" not in scoped.text
