@@ -27,10 +27,11 @@ def main() -> None:
         _run(connection)
         return
     from service.db.engine import build_engine
+    from service.db.migrate import migrating
     from service.settings import Settings
 
     engine = build_engine(Settings())
-    with engine.connect() as fresh:
+    with migrating(engine) as fresh:
         _run(fresh)
     engine.dispose()
 

@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import uuid
+from pathlib import Path
+
+import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
-from sqlalchemy import inspect
+from sqlalchemy import create_engine, inspect, text
+from sqlalchemy.engine import make_url
 
 from service.db.base import Base
 from service.db.engine import build_engine
 from service.db.migrate import current_revision, downgrade, head_revision, upgrade
 from service.settings import Settings
+from tests.conftest import POSTGRES_URL
 
 
 def test_upgrade_matches_models_and_downgrade_empties(settings: Settings) -> None:
@@ -34,13 +43,67 @@ def test_upgrade_matches_models_and_downgrade_empties(settings: Settings) -> Non
         engine.dispose()
 
 
-def test_sqlite_runs_in_wal_with_foreign_keys(tmp_path: object) -> None:
-    from pathlib import Path
-
-    assert isinstance(tmp_path, Path)
+def test_sqlite_runs_in_wal_with_foreign_keys(tmp_path: Path) -> None:
     settings = Settings(database_url=f"sqlite:///{tmp_path / 'w.db'}", _env_file=None)  # type: ignore[call-arg]
     engine = build_engine(settings)
     with engine.connect() as connection:
         assert connection.exec_driver_sql("PRAGMA journal_mode").scalar() == "wal"
         assert connection.exec_driver_sql("PRAGMA foreign_keys").scalar() == 1
     engine.dispose()
+
+
+# Each round starts fresh interpreters; unfixed, a race showed within the first two rounds.
+ROUNDS = 4
+
+
+def _race(url: str, starters: int) -> list[str]:
+    """``starters`` processes running ``physmem migrate`` on one database at the same time."""
+    env = {**os.environ, "PHYSMEM_DATABASE_URL": url}
+    runs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "service", "migrate"],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
+        for _ in range(starters)
+    ]
+    failures: list[str] = []
+    for run in runs:
+        _, err = run.communicate(timeout=120)
+        if run.returncode != 0:
+            lines = err.decode(errors="replace").splitlines()
+            failures.append(next((x for x in reversed(lines) if "Error" in x), lines[-1]))
+    return failures
+
+
+@pytest.mark.postgres
+def test_migrations_started_together_on_a_new_postgres_database_all_succeed(
+    postgres_server: str,
+) -> None:
+    admin = create_engine(POSTGRES_URL, isolation_level="AUTOCOMMIT")
+    try:
+        for round_ in range(ROUNDS):
+            name = f"physmem_race_{uuid.uuid4().hex[:10]}"
+            with admin.connect() as connection:
+                connection.execute(text(f'CREATE DATABASE "{name}"'))
+            url = make_url(POSTGRES_URL).set(database=name).render_as_string(hide_password=False)
+            try:
+                assert _race(url, 3) == [], f"round {round_}"
+                engine = create_engine(url)
+                assert current_revision(engine) == head_revision()
+                engine.dispose()
+            finally:
+                with admin.connect() as connection:
+                    connection.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
+    finally:
+        admin.dispose()
+
+
+def test_migrations_started_together_on_a_new_sqlite_file_all_succeed(tmp_path: Path) -> None:
+    for round_ in range(ROUNDS):
+        url = f"sqlite:///{tmp_path / f'race{round_}.db'}"
+        assert _race(url, 3) == [], f"round {round_}"
+        engine = create_engine(url)
+        assert current_revision(engine) == head_revision()
+        engine.dispose()
