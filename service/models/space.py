@@ -13,6 +13,10 @@ class Space(Base):
     """One deployment context of one task; owns its memory, task card and config."""
 
     __tablename__ = "spaces"
+    # SQLite would otherwise hand a deleted space's id to the next one, and with it whatever
+    # still keys on the id (keyframe folders, other replicas' caches). PostgreSQL's sequence
+    # never goes back.
+    __table_args__ = {"sqlite_autoincrement": True}  # noqa: RUF012  (SQLAlchemy reads it)
 
     id: Mapped[int] = mapped_column(primary_key=True)
     name: Mapped[str] = mapped_column(String(64), unique=True)

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import threading
 
+from sqlalchemy import create_engine, select
+
 from service.auth import Principal
 from service.db.engine import build_engine
 from service.db.session import Database
 from service.errors import PreconditionFailed
+from service.models import Space
 from service.operations import spaces
 from service.reflection.endpoints import EndpointPolicy
 from service.schemas.space import SpaceConfig, SpaceConfigPatch, SpaceUpdate
@@ -129,3 +132,21 @@ def test_two_patches_with_one_etag_cannot_both_win(api: Api, app_settings: Setti
         database.dispose()
     assert answers == ["412"]
     assert api.get("/v1/spaces/lab").json()["config"]["n_max"] == 111
+
+
+def test_a_deleted_space_id_is_never_given_again(api: Api, app_settings: Settings) -> None:
+    api.space("a")
+    api.space("b")
+    engine = create_engine(app_settings.resolved_database_url())
+
+    def id_of(name: str) -> int:
+        with engine.connect() as connection:
+            return int(connection.execute(select(Space.id).where(Space.name == name)).scalar_one())
+
+    try:
+        gone = id_of("b")
+        assert api.delete("/v1/spaces/b").status_code == 204
+        api.space("c")
+        assert id_of("c") > gone
+    finally:
+        engine.dispose()

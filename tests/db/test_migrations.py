@@ -107,3 +107,38 @@ def test_migrations_started_together_on_a_new_sqlite_file_all_succeed(tmp_path: 
         engine = create_engine(url)
         assert current_revision(engine) == head_revision()
         engine.dispose()
+
+
+def test_the_sqlite_rebuild_of_spaces_keeps_every_row_and_child(tmp_path: Path) -> None:
+    url = f"sqlite:///{tmp_path / 'old.db'}"
+    engine = build_engine(Settings(database_url=url, _env_file=None))  # type: ignore[call-arg]
+    try:
+        upgrade(engine, "20261213_initial")
+        with engine.begin() as connection:
+            connection.execute(
+                text(
+                    "INSERT INTO spaces (id, name, task, config, version, episodes_ended, "
+                    "last_consolidated_episode, pending_surprises, rules_revision, "
+                    "consolidated_through, created_at, updated_at) VALUES (7, 'lab', '{}', "
+                    "'{}', 1, 0, 0, 0, 0, 0, '2026-01-01', '2026-01-01')"
+                )
+            )
+            connection.execute(
+                text(
+                    "INSERT INTO episodes (space_id, label, number, success, experiences, "
+                    "result, ended_at) VALUES (7, '1', 1, 1, 0, '{}', '2026-01-01')"
+                )
+            )
+        upgrade(engine)
+        with engine.connect() as connection:
+            assert connection.execute(text("SELECT id FROM spaces")).scalars().all() == [7]
+            assert connection.execute(text("SELECT count(*) FROM episodes")).scalar() == 1
+            schema = connection.execute(
+                text("SELECT sql FROM sqlite_master WHERE name = 'spaces'")
+            ).scalar()
+            assert "AUTOINCREMENT" in str(schema)
+        with engine.begin() as connection:
+            connection.execute(text("DELETE FROM spaces WHERE id = 7"))
+            assert connection.execute(text("SELECT count(*) FROM episodes")).scalar() == 0
+    finally:
+        engine.dispose()
