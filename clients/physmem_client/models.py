@@ -171,6 +171,7 @@ class RuleChange(_Response):
     before: dict[str, Any] | None
     after: dict[str, Any] | None
     at: datetime
+    imported: bool = False  # came in with an import: key_id and at are the file's
 
 
 class ServedRule(_Response):

@@ -320,7 +320,20 @@ def history(
     rows = repository.page(space.id, rule_id, after, limit + 1)
     more = len(rows) > limit
     rows = list(rows[:limit])
+    imported = repository.imported([r.id for r in rows])
     return Page[RuleChangeRead](
-        items=[RuleChangeRead.model_validate(r, from_attributes=True) for r in rows],
+        items=[
+            RuleChangeRead(
+                id=r.id,
+                rule_id=r.rule_id,
+                change=r.change,
+                key_id=r.key_id,
+                before=r.before,
+                after=r.after,
+                at=r.at,
+                imported=r.id in imported,
+            )
+            for r in rows
+        ],
         next_cursor=encode_cursor(rows[-1].id) if more else None,
     )

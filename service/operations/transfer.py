@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from datetime import datetime
 from typing import Any
 
 from sqlalchemy.orm import Session
@@ -9,7 +10,7 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.errors import Invalid
-from service.models import Rule
+from service.models import Rule, RuleChange
 from service.operations.common import space_for
 from service.operations.rules import current_importance, read, row_values
 from service.repositories.rules import RuleHistoryRepository, RuleRepository
@@ -67,7 +68,6 @@ def import_rules(
     rules = RuleRepository(session)
     seen = set(rules.fingerprints(space.id))
     rows: list[dict[str, Any]] = []
-    history: list[dict[str, Any]] = []
     skipped = 0
     counts = {"principle": 0, "hypothesis": 0}
     now = utcnow()
@@ -96,19 +96,8 @@ def import_rules(
             rows.append(values)
             counts[tier] += 1
     rules.bulk_add(rows)
-    # A backup's history comes back as it was, pointed at the rules' ids in this space.
-    history.extend(
-        {
-            "space_id": space.id,
-            "rule_id": renamed.get(h.rule_id, h.rule_id),
-            "change": h.change,
-            "key_id": h.key_id,
-            "before": h.before,
-            "after": h.after,
-            "at": h.at,
-        }
-        for h in body.history
-    )
+    _restore_history(session, space.id, body, renamed, principal.key_id, now)
+    history: list[dict[str, Any]] = []
     for values in rows:
         after = read(Rule(**values)).model_dump(mode="json")
         history.append(
@@ -131,3 +120,34 @@ def import_rules(
         skipped=skipped,
         ids=[v["id"] for v in rows],
     )
+
+
+def _restore_history(
+    session: Session,
+    space_id: int,
+    body: Transfer,
+    renamed: dict[str, str],
+    importer: str,
+    at: datetime,
+) -> None:
+    """A backup's history comes back pointed at the rules' ids in this space, each row marked
+    imported: its key and time are what the file says, never a change made here. A row about
+    a rule that exists but did not come with this import is not the file's to write."""
+    if not body.history:
+        return
+    foreign = {h.rule_id for h in body.history} - renamed.keys()
+    existing = RuleRepository(session).existing_ids(foreign)
+    kept = [
+        RuleChange(
+            space_id=space_id,
+            rule_id=renamed.get(h.rule_id, h.rule_id),
+            change=h.change,
+            key_id=h.key_id,
+            before=h.before,
+            after=h.after,
+            at=h.at,
+        )
+        for h in body.history
+        if h.rule_id not in existing
+    ]
+    RuleHistoryRepository(session).add_imported(kept, importer, at)

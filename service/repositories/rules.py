@@ -7,7 +7,7 @@ from typing import Any
 from sqlalchemy import func, insert, select, tuple_
 from sqlalchemy.orm import Session
 
-from service.models import Rule, RuleChange
+from service.models import ImportedChange, Rule, RuleChange
 
 SERVED = (("principle", "active"), ("hypothesis", "testing"))
 
@@ -191,6 +191,27 @@ class RuleHistoryRepository:
     def bulk_add(self, rows: Sequence[dict[str, Any]]) -> None:
         if rows:
             self.session.execute(insert(RuleChange), list(rows))
+
+    def add_imported(self, changes: Sequence[RuleChange], by: str | None, at: datetime) -> None:
+        """History rows that came from an import, each marked as such."""
+        if not changes:
+            return
+        self.session.add_all(changes)
+        self.session.flush()
+        self.session.execute(
+            insert(ImportedChange),
+            [{"history_id": c.id, "imported_by": by, "imported_at": at} for c in changes],
+        )
+
+    def imported(self, ids: Collection[int]) -> set[int]:
+        """Which of these history rows came from an import."""
+        if not ids:
+            return set()
+        return set(
+            self.session.scalars(
+                select(ImportedChange.history_id).where(ImportedChange.history_id.in_(ids))
+            )
+        )
 
     def page(
         self, space_id: int, rule_id: str, after: int | None, limit: int

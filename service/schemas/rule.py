@@ -132,6 +132,11 @@ class RuleChangeRead(BaseModel):
     before: dict[str, Any] | None
     after: dict[str, Any] | None
     at: datetime
+    imported: bool = Field(
+        default=False,
+        description="Came in with an import: key_id and at are what the file said, "
+        "not a change made in this service",
+    )
 
 
 class RuleRecord(RuleCreate):

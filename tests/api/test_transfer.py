@@ -157,3 +157,32 @@ def test_a_full_export_restores_every_rule_and_history_row(api: Api) -> None:
     }
     assert originals <= copies
     assert any(h["rule_id"] == gone and h["change"] == "delete" for h in backup["history"])
+
+
+def test_imported_history_is_marked_and_cannot_pose_as_a_local_change(api: Api) -> None:
+    api.space("lab")
+    admin_key = api.post("/v1/keys", json={"role": "operator"}).json()["id"]
+    local = api.post(
+        "/v1/spaces/lab/principles", json={"type": "AVOID", "statement": "Local rule."}
+    ).json()["id"]
+    forged = {
+        "change": "update",
+        "key_id": admin_key,  # a key of this service
+        "at": "2099-01-01T00:00:00Z",
+        "before": {"confidence": 0.1},
+        "after": {"confidence": 0.9},
+    }
+    body = {
+        "principles": [
+            {"id": "r-from-file", "type": "AVOID", "statement": "Imported.", "actions": ["pick"]}
+        ],
+        "history": [{**forged, "rule_id": "r-from-file"}, {**forged, "rule_id": local}],
+    }
+    assert api.post("/v1/spaces/lab/import", json=body).status_code == 200
+    history = api.get("/v1/spaces/lab/principles/r-from-file/history").json()["items"]
+    assert [(h["change"], h["imported"]) for h in history] == [("update", True), ("import", False)]
+    assert history[0]["key_id"] == admin_key  # kept as the file said, but marked
+    assert history[1]["key_id"] != admin_key  # the import itself is by the importing key
+    # A file may not write the history of a rule that did not come with it.
+    own = api.get(f"/v1/spaces/lab/principles/{local}/history").json()["items"]
+    assert [(h["change"], h["imported"]) for h in own] == [("create", False)]
