@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 from datetime import datetime
 from typing import Any
 
@@ -110,7 +112,11 @@ def snapshot(rule: Rule) -> dict[str, Any]:
 
 
 def etag(rule: Rule) -> str:
-    return f'"{rule.id}.{rule.version}"'
+    """Changes with everything a client can read of the rule, not only with the edits that
+    bump its version: reinforcement, decay and the loop's updates of confidence and counts
+    all change it, so an If-Match from a stale read is refused."""
+    seen = json.dumps(snapshot(rule), sort_keys=True, separators=(",", ":"))
+    return f'"{rule.id}.{rule.version}.{hashlib.sha256(seen.encode()).hexdigest()[:16]}"'
 
 
 def record_change(
@@ -228,6 +234,17 @@ def page(
     )
 
 
+def _settle_decay(rule: Rule, clock: int) -> None:
+    """Store the importance the operator saw as the value as of now. Decay is lazy (counted
+    from ``reinforced_episode``), so an edit on top of the old reference episode would be
+    decayed at once by every episode since: a new importance shrunk as soon as it is set, an
+    old principle unpinned and retired at the next episode end. The importance read does
+    not change; only the episode decay counts from does."""
+    if rule.reinforced_episode < clock:
+        rule.importance = current_importance(rule)
+        rule.reinforced_episode = clock
+
+
 MOVES = {
     "hypothesis": {"testing", "refuted", "promoted"},
     "principle": {"active", "retired", "testing"},
@@ -264,6 +281,7 @@ def update(
         raise NotFound(f"no {tier} {rule_id!r} in space {space_name!r}")
     check_if_match(if_match, etag(rule))
     before = snapshot(rule)
+    _settle_decay(rule, space.episodes_ended)
     fields = body.model_dump(exclude_unset=True, exclude={"status"})
     for name, value in fields.items():
         if value is None:

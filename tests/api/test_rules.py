@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from tests.conftest import Api
+from tests.conftest import Api, experience
 
 RULE: dict[str, Any] = {
     "type": "AVOID",
@@ -197,3 +197,63 @@ def test_patch_rejects_null_and_bad_fields(api: Api) -> None:
     assert api.patch(f"{BASE}/{pid}", json={"confidence": 2}).status_code == 422
     assert api.patch(f"{BASE}/{pid}", json={"colour": "red"}).status_code == 422
     assert api.patch(f"{BASE}/nope", json={"confidence": 0.1}).status_code == 404
+
+
+def _end(api: Api, *episodes: str) -> None:
+    for episode in episodes:
+        assert api.post(f"/v1/spaces/lab/episodes/{episode}/end", json={"success": True}).is_success
+
+
+def test_an_importance_edit_is_not_decayed_at_once(api: Api) -> None:
+    api.space(decay_gamma=0.5, retire_importance=0.01)
+    rule = api.post(BASE, json=RULE).json()
+    _end(api, "1", "2", "3")
+    assert api.get(f"{BASE}/{rule['id']}").json()["importance"] == 0.125
+    edited = api.patch(f"{BASE}/{rule['id']}", json={"importance": 0.9}).json()
+    assert edited["importance"] == 0.9
+    assert api.get(f"{BASE}/{rule['id']}").json()["importance"] == 0.9
+    _end(api, "4")
+    assert api.get(f"{BASE}/{rule['id']}").json()["importance"] == 0.45
+
+
+def test_unpinning_an_old_principle_starts_its_decay_then(api: Api) -> None:
+    api.space(decay_gamma=0.5, retire_importance=0.2)
+    rule = api.post(BASE, json={**RULE, "pinned": True}).json()
+    _end(api, *(str(n) for n in range(1, 9)))
+    assert api.get(f"{BASE}/{rule['id']}").json()["importance"] == 1.0
+    api.patch(f"{BASE}/{rule['id']}", json={"pinned": False})
+    _end(api, "9")
+    after = api.get(f"{BASE}/{rule['id']}").json()
+    assert (after["status"], after["importance"]) == ("active", 0.5)
+
+
+def test_every_change_a_client_can_see_changes_the_etag(api: Api) -> None:
+    api.space()
+    rule = api.post(BASE, json=RULE).json()
+    path = f"{BASE}/{rule['id']}"
+    read = api.get(path)
+    # A robot's experience that the rule anticipated reinforces it (no operator edit).
+    state = {"weight": "heavy", "layer": 4}
+    recorded = api.post(
+        "/v1/spaces/lab/experiences", json=experience(1, action="place", state=state)
+    )
+    assert recorded.json()["rho"] == 1.0
+    again = api.get(path)
+    assert again.json()["reinforcements"] == 1
+    assert again.headers["etag"] != read.headers["etag"]
+    stale = api.patch(path, json={"confidence": 0.5}, headers={"If-Match": read.headers["etag"]})
+    assert stale.status_code == 412
+    # Ending an episode decays it: what a client reads changes, and so does the ETag.
+    _end(api, "1", "2")
+    decayed = api.get(path)
+    assert decayed.json()["importance"] < again.json()["importance"]
+    assert decayed.headers["etag"] != again.headers["etag"]
+    assert (
+        api.patch(
+            path, json={"confidence": 0.5}, headers={"If-Match": again.headers["etag"]}
+        ).status_code
+        == 412
+    )
+    fresh = api.patch(path, json={"confidence": 0.5}, headers={"If-Match": decayed.headers["etag"]})
+    assert fresh.status_code == 200
+    assert api.get(path).headers["etag"] == fresh.headers["etag"]
