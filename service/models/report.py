@@ -1,12 +1,19 @@
 from __future__ import annotations
 
-from datetime import datetime
+from datetime import datetime, timedelta
 from typing import Any
 
 from sqlalchemy import Float, ForeignKey, Index, Integer, String
+from sqlalchemy.engine.interfaces import ExecutionContext
 from sqlalchemy.orm import Mapped, mapped_column
 
 from service.db.base import Base, utcnow
+
+
+def _cycle_start(context: ExecutionContext) -> datetime:
+    """A report is written as its cycle ends, ``duration_ms`` after the cycle began."""
+    elapsed = context.get_current_parameters().get("duration_ms") or 0.0
+    return utcnow() - timedelta(milliseconds=float(elapsed))
 
 
 class ConsolidationReport(Base):
@@ -28,4 +35,4 @@ class ConsolidationReport(Base):
     collected: Mapped[int] = mapped_column(Integer, default=0)
     duration_ms: Mapped[float] = mapped_column(Float, default=0.0)
     details: Mapped[dict[str, Any]]
-    started_at: Mapped[datetime] = mapped_column(default=utcnow)
+    started_at: Mapped[datetime] = mapped_column(default=_cycle_start)

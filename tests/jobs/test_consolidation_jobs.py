@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import threading
-from datetime import timedelta
+import time
+from datetime import UTC, datetime, timedelta
+from typing import Any
+
+import pytest
 
 from service.db.base import utcnow
 from service.db.engine import build_engine
@@ -92,3 +96,26 @@ def test_concurrent_ticks_consolidate_each_space_once(api: Api, app_settings: Se
     assert all(w.tick() == [] for w in workers)  # nothing is due any more
     for worker in workers:
         worker.database.dispose()
+
+
+def test_a_report_starts_when_its_cycle_starts(api: Api, monkeypatch: pytest.MonkeyPatch) -> None:
+    from service.operations import consolidation
+
+    api.space("syn")
+    play(api, "syn", World(seed=2), 0, consolidate=False)
+    thinking = consolidation._decide
+
+    def slow(*args: Any, **kwargs: Any) -> Any:
+        time.sleep(0.5)  # a model taking its time
+        return thinking(*args, **kwargs)
+
+    monkeypatch.setattr(consolidation, "_decide", slow)
+    asked = datetime.now(UTC)
+    report = api.post("/v1/spaces/syn/consolidate").json()
+    answered = datetime.now(UTC)
+    started = datetime.fromisoformat(report["started_at"])
+    assert asked - timedelta(milliseconds=50) <= started <= asked + timedelta(milliseconds=250)
+    ended = started + timedelta(milliseconds=report["duration_ms"])
+    assert ended <= answered + timedelta(milliseconds=50)
+    [stored] = api.get("/v1/spaces/syn/stats").json()["reports"]
+    assert stored["started_at"] == report["started_at"]
