@@ -147,7 +147,9 @@ principal = KeyBearer()
 PrincipalDep = Annotated[Principal, Depends(principal)]
 
 IfMatch = Annotated[str | None, Header(description="An ETag from a GET; 412 when stale")]
-Cursor = Annotated[str | None, Query(description="next_cursor of the previous page")]
+Cursor = Annotated[
+    str | None, Query(max_length=512, description="next_cursor of the previous page")
+]
 Limit = Annotated[int, Query(ge=1, le=500)]
 
 _MESSAGES = {

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import heapq
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -28,15 +27,19 @@ from service.loop.rules import RuleView, expectation
 from service.operations.common import allowed, config_of, head_for
 from service.operations.served import ServedCache, ServedRuleData, SpaceHeads
 from service.repositories.spaces import SpaceHead
+from service.schemas.common import MAX_STATE_DEPTH, TooDeep, loads_shallow
 from service.schemas.context import ContextRead, ServedRule
 from service.schemas.space import SpaceConfig
 
 
 def parse_state(text: str | None) -> dict[str, Any] | None:
+    """The planner's symbolic state, held to the depth an experience's state may have."""
     if text is None:
         return None
     try:
-        state = json.loads(text)
+        state = loads_shallow(text, MAX_STATE_DEPTH)
+    except TooDeep as error:
+        raise Invalid(f"state: {error}") from None
     except ValueError:
         raise Invalid("state: not valid JSON") from None
     if not isinstance(state, dict):

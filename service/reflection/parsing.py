@@ -3,7 +3,7 @@
 A draft is rejected, with a reason code, when it names a field, a state key or an action the
 space has never seen, uses an operator the rule language lacks, compares a key with a value of
 the wrong type, or contradicts its own type. A reply that is not JSON or was cut off is
-rejected whole.
+rejected whole, and so is one nested deeper than any draft needs.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from typing import Any
 from physmem_client.predicates import PredicateError, validate
 
 from service.reflection.base import Case, Draft
+from service.schemas.common import TooDeep, loads_shallow
 
 DRAFT_FIELDS = frozenset(
     {"type", "statement", "trigger_conditions", "evidence", "actions", "when", "expect"}
@@ -183,7 +184,10 @@ def read_reply(text: str, finish_reason: str) -> list[Any]:
     fenced = _FENCE.match(text)
     body = fenced.group(1) if fenced else text
     try:
-        parsed = json.loads(body)
+        parsed = loads_shallow(body)
+    except TooDeep as error:
+        # Rejected like any bad reply: this cluster waits, the rest of the cycle goes on.
+        raise Rejected("too_deep", f"the reply is {error}") from error
     except json.JSONDecodeError as error:
         raise Rejected("not_json", f"the reply is not JSON ({error.msg})") from error
     if not isinstance(parsed, dict):

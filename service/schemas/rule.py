@@ -8,7 +8,7 @@ from typing import Annotated, Any, Literal, Self
 from physmem_client.predicates import PredicateError, validate
 from pydantic import AfterValidator, BaseModel, Field, model_validator
 
-from service.schemas.common import Strict
+from service.schemas.common import ShallowJSON, Strict
 
 RuleType = Literal["AVOID", "PREFER", "SEQUENCE", "COMPARE", "GENERAL"]
 Expect = Literal["failure", "success"]
@@ -150,8 +150,8 @@ class ChangeRecord(Strict):
     rule_id: str = Field(min_length=1, max_length=32)
     change: str = Field(min_length=1, max_length=32)
     key_id: str | None = Field(default=None, max_length=32)
-    before: dict[str, Any] | None = None
-    after: dict[str, Any] | None = None
+    before: ShallowJSON | None = None
+    after: ShallowJSON | None = None
     at: datetime
 
 

@@ -163,6 +163,8 @@ def test_a_good_reply_becomes_a_hypothesis_and_its_tokens_are_counted(
         (reply({"hypotheses": [{**GOOD["hypotheses"][0], "actions": ["fly"]}]}), "unknown_action"),
         (reply({"hypotheses": [{**GOOD["hypotheses"][0], "expect": "success"}]}), "contradiction"),
         (reply([GOOD]), "bad_shape"),
+        (Answer(text='{"hypotheses": ' + "[" * 5000 + "]" * 5000 + "}"), "too_deep"),
+        (Answer(text='{"hypotheses": [' + '{"a":' * 70 + "1" + "}" * 70 + "]}"), "too_deep"),
     ],
 )
 def test_a_bad_reply_is_rejected_and_the_cluster_is_tried_again(
@@ -390,3 +392,18 @@ def test_a_stored_base_url_off_the_allow_list_is_never_called(
     assert report["drafted"] == 0
     assert set(_llm(report)["failed"]) == {"endpoint_not_allowed"}
     assert api.get("/v1/spaces/lab").json()["pending_surprises"] >= 1
+
+
+def test_an_endpoint_answer_nested_too_deep_fails_only_its_cluster(
+    api: Api, chat: ChatServer
+) -> None:
+    deep = b'{"choices": ' + b"[" * 5000 + b"]" * 5000 + b"}"
+    chat.script(Answer(raw=deep))
+    _space(api, chat, fallback="none")
+    _record(api)
+    report = _consolidate(api)  # the cycle completes and says what failed
+    assert report["drafted"] == 0
+    assert set(_llm(report)["failed"]) == {"bad_reply"}
+    assert api.get("/v1/spaces/lab").json()["pending_surprises"] >= 1
+    chat.script(reply(GOOD))
+    assert _consolidate(api)["drafted"] == 1
