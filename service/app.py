@@ -7,6 +7,7 @@ import logging
 import sys
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from functools import partial
 
 import anyio.to_thread
 from fastapi import FastAPI
@@ -22,6 +23,7 @@ from service.db.migrate import head_revision
 from service.db.session import Database
 from service.jobs import scheduler as scheduler_module
 from service.jobs.consolidation import Consolidator
+from service.jobs.keyframes import sweep
 from service.jobs.locks import SpaceLocks
 from service.metrics import Metrics
 from service.operations import keys as key_operations
@@ -103,7 +105,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         gc.collect()
         gc.freeze()
         scheduler = (
-            scheduler_module.start(consolidator, settings.scheduler_tick_seconds)
+            scheduler_module.start(
+                consolidator,
+                settings.scheduler_tick_seconds,
+                partial(sweep, database, keyframes, settings.keyframe_orphan_seconds),
+                settings.keyframe_sweep_seconds,
+            )
             if settings.scheduler
             else None
         )

@@ -1,4 +1,4 @@
-"""`physmem serve | migrate | openapi | consolidate | keys | export | import`."""
+"""`physmem serve | migrate | openapi | consolidate | sweep | keys | export | import`."""
 
 from __future__ import annotations
 
@@ -97,6 +97,20 @@ def consolidate(args: argparse.Namespace, settings: Settings) -> int:
     return 0
 
 
+def sweep(args: argparse.Namespace, settings: Settings) -> int:
+    from service.jobs.keyframes import sweep as run
+    from service.storage.keyframes import KeyframeStore
+
+    database = _database(settings)
+    store = KeyframeStore(settings.keyframe_dir, settings.keyframe_max_bytes)
+    swept = run(database, store, settings.keyframe_orphan_seconds)
+    print(
+        f"folders of deleted spaces: {swept.spaces}, unreferenced files removed: "
+        f"{swept.removed} ({swept.adopted} of them from failed writes)"
+    )
+    return 0
+
+
 def keys(args: argparse.Namespace, settings: Settings) -> int:
     from service.operations import keys as operations
 
@@ -155,6 +169,9 @@ def parser() -> argparse.ArgumentParser:
     con = commands.add_parser("consolidate", help="run one consolidation cycle")
     con.add_argument("space")
     con.set_defaults(handler=consolidate)
+    commands.add_parser("sweep", help="remove keyframe files no experience refers to").set_defaults(
+        handler=sweep
+    )
     key = commands.add_parser("keys", help="create, list and revoke API keys")
     key_commands = key.add_subparsers(dest="keys_command", required=True)
     create = key_commands.add_parser("create")

@@ -19,6 +19,14 @@ class Settings(BaseSettings):
     keyframe_max_bytes: int = Field(
         default=512 * 1024, ge=1024, description="Largest inline keyframe image, decoded"
     )
+    keyframe_sweep_seconds: float = Field(
+        default=600.0, gt=0, description="How often files no experience refers to are removed"
+    )
+    keyframe_orphan_seconds: float = Field(
+        default=3600.0,
+        ge=0,
+        description="A file no row counts (a failed write) is removed once untouched this long",
+    )
     max_batch: int = Field(default=1000, ge=1, description="Experiences per batch POST")
     max_import: int = Field(default=5000, ge=1, description="Rules per import call")
     sqlite_synchronous: Literal["OFF", "NORMAL", "FULL", "EXTRA"] = "NORMAL"

@@ -41,6 +41,8 @@ def upgrade() -> None:
         ),
         sa.PrimaryKeyConstraint("space_id", "name", name=op.f("pk_keyframes")),
     )
+    with op.batch_alter_table("keyframes", schema=None) as batch_op:
+        batch_op.create_index("ix_keyframes_refs", ["refs"], unique=False)
     op.create_table(
         "rule_history_imports",
         sa.Column("history_id", sa.Integer(), nullable=False),
@@ -58,5 +60,7 @@ def upgrade() -> None:
 
 def downgrade() -> None:
     op.drop_table("rule_history_imports")
+    with op.batch_alter_table("keyframes", schema=None) as batch_op:
+        batch_op.drop_index("ix_keyframes_refs")
     op.drop_table("keyframes")
     _spaces_autoincrement(False)

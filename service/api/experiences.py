@@ -5,7 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Path, Query, Response, status
 
 from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
-from service.operations import episodes, experiences
+from service.operations import episodes, experiences, keyframes
 from service.repositories.experiences import ExperienceFilter
 from service.schemas.common import Page
 from service.schemas.episode import EpisodeEnd, EpisodeEndResult
@@ -97,14 +97,17 @@ def end_episode(
     work: WorkDep,
     who: PrincipalDep,
     response: Response,
+    state: RuntimeDep,
 ) -> EpisodeEndResult:
     """Tick the space's episode clock: decay, collection, and whether consolidation is due.
     Ending an episode again answers what the first end did."""
     with work as db:
         result, first = episodes.end(db, who, space, episode, body)
-        if not first:
-            response.headers[REPLAYED] = "true"
-        return result
+    if not first:
+        response.headers[REPLAYED] = "true"
+    elif result.collected:
+        keyframes.release_unreferenced(state.database, state.keyframes)
+    return result
 
 
 @router.get(

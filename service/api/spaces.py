@@ -64,6 +64,8 @@ def update_space(
     operation_id="deleteSpace",
     responses=errors(403, 404),
 )
-def delete_space(space: str, work: WorkDep, who: PrincipalDep) -> None:
+def delete_space(space: str, work: WorkDep, who: PrincipalDep, state: RuntimeDep) -> None:
     with work as db:
-        spaces.delete(db, who, space)
+        gone = spaces.delete(db, who, space)
+    # After the commit: the id is never given again, so nothing can come to need the files.
+    state.keyframes.drop_space(gone)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 from importlib.resources import files
+from typing import Any
 
 from alembic import command
 from alembic.config import Config
@@ -48,12 +49,11 @@ def migrating(engine: Engine) -> Iterator[Connection]:
     """A connection in one transaction that only one migration at a time may hold."""
     with engine.connect() as connection:
         sqlite = connection.dialect.name == "sqlite"
+        raw: Any = connection.connection.driver_connection
         if sqlite:
             # Batch migrations rebuild tables; with foreign keys on, dropping the old copy of
             # a parent table would cascade into its children. The pragma only takes effect
             # outside a transaction, so it goes to the driver before ours begins.
-            raw = connection.connection.driver_connection
-            assert raw is not None
             raw.execute("PRAGMA foreign_keys=OFF")
         try:
             connection.execution_options(**{WRITE_OPTION: True})

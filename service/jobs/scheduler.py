@@ -1,13 +1,20 @@
-"""APScheduler inside the service: one interval job that consolidates due spaces."""
+"""APScheduler inside the service: consolidation of due spaces, and the keyframe sweep."""
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 from apscheduler.schedulers.background import BackgroundScheduler
 
 from service.jobs.consolidation import Consolidator
 
 
-def start(consolidator: Consolidator, tick_seconds: float) -> BackgroundScheduler:
+def start(
+    consolidator: Consolidator,
+    tick_seconds: float,
+    sweep: Callable[[], object] | None = None,
+    sweep_seconds: float = 600.0,
+) -> BackgroundScheduler:
     scheduler = BackgroundScheduler(
         daemon=True, job_defaults={"coalesce": True, "max_instances": 1, "misfire_grace_time": None}
     )
@@ -18,5 +25,9 @@ def start(consolidator: Consolidator, tick_seconds: float) -> BackgroundSchedule
         id="consolidation.tick",
         name="consolidation.tick",
     )
+    if sweep is not None:
+        scheduler.add_job(
+            sweep, "interval", seconds=sweep_seconds, id="keyframes.sweep", name="keyframes.sweep"
+        )
     scheduler.start()
     return scheduler

@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-from sqlalchemy import ForeignKey, Integer, String
+from sqlalchemy import ForeignKey, Index, Integer, String
 from sqlalchemy.orm import Mapped, mapped_column
 
 from service.db.base import Base
@@ -12,6 +12,7 @@ class StoredKeyframe(Base):
     """
 
     __tablename__ = "keyframes"
+    __table_args__ = (Index("ix_keyframes_refs", "refs"),)
 
     space_id: Mapped[int] = mapped_column(
         ForeignKey("spaces.id", ondelete="CASCADE"), primary_key=True

@@ -4,15 +4,16 @@ from datetime import datetime, timedelta
 from typing import Any
 
 from sqlalchemy import Float, ForeignKey, Index, Integer, String
-from sqlalchemy.engine.interfaces import ExecutionContext
+from sqlalchemy.engine.default import DefaultExecutionContext
 from sqlalchemy.orm import Mapped, mapped_column
 
 from service.db.base import Base, utcnow
 
 
-def _cycle_start(context: ExecutionContext) -> datetime:
+def _cycle_start(context: DefaultExecutionContext) -> datetime:
     """A report is written as its cycle ends, ``duration_ms`` after the cycle began."""
-    elapsed = context.get_current_parameters().get("duration_ms") or 0.0
+    parameters: dict[str, Any] = context.get_current_parameters()  # type: ignore[no-untyped-call]
+    elapsed = parameters.get("duration_ms") or 0.0
     return utcnow() - timedelta(milliseconds=float(elapsed))
 
 

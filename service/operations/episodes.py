@@ -8,6 +8,7 @@ from service.auth import Permission, Principal
 from service.db.base import utcnow
 from service.loop.forgetting import DecayInput, Stored, collect, importance_at, retirements
 from service.models import Episode, Space
+from service.operations import keyframes
 from service.operations.common import config_of, space_for
 from service.operations.rules import record_change, snapshot
 from service.repositories.episodes import EpisodeRepository
@@ -94,4 +95,6 @@ def collect_episodic(session: Session, space: Space, number: int, n_max: int, tt
         Stored(c.id, c.folded, c.success, c.recorded_episode)
         for c in experiences.collection_candidates(space.id)
     ]
-    return experiences.delete_ids(collect(candidates, n_max, ttl, number))
+    doomed = collect(candidates, n_max, ttl, number)
+    keyframes.release(session, space.id, experiences.observations(doomed))
+    return experiences.delete_ids(doomed)

@@ -18,6 +18,7 @@ from service.loop.forgetting import carried
 from service.loop.resonance import active_rules, resonance
 from service.loop.rules import Observed, RuleView
 from service.models import Experience, Rule
+from service.operations import keyframes
 from service.operations.common import (
     allowed,
     config_of,
@@ -190,19 +191,25 @@ def record(
     if len(items) > max_batch:
         raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
     checked = check_keyframes(store, items, principal, space_name) if frames is None else frames
-    for attempt in range(ATTEMPTS):
-        with database.unit_of_work(write=False) as session:
-            prepared = _prepare(session, principal, space_name, items, cache, store, checked)
-        if not prepared.rows:
-            return Recorded([_answered(a) for a in prepared.answer], 0)
-        try:
-            with database.unit_of_work(write=True) as session:
-                _write(session, prepared)
-        except IntegrityError:
-            if attempt == ATTEMPTS - 1:
-                raise
-            continue
-        return Recorded([_answered(a) for a in prepared.answer], len(prepared.rows))
+    try:
+        for attempt in range(ATTEMPTS):
+            with database.unit_of_work(write=False) as session:
+                prepared = _prepare(session, principal, space_name, items, cache, store, checked)
+            if not prepared.rows:
+                return Recorded([_answered(a) for a in prepared.answer], 0)
+            try:
+                with database.unit_of_work(write=True) as session:
+                    _write(session, prepared)
+                    keyframes.hold(session, store, prepared.space.id, prepared.rows, checked)
+            except IntegrityError:
+                if attempt == ATTEMPTS - 1:
+                    raise
+                continue
+            return Recorded([_answered(a) for a in prepared.answer], len(prepared.rows))
+    except BaseException:
+        # Files saved for rows that were never committed go, unless something else uses them.
+        keyframes.abandon(database, store, space_name, checked)
+        raise
     raise AssertionError("unreachable")
 
 

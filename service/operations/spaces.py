@@ -131,6 +131,9 @@ def update(
     return space
 
 
-def delete(session: Session, principal: Principal, name: str) -> None:
+def delete(session: Session, principal: Principal, name: str) -> int:
+    """Delete a space and everything in it; answers its id, whose keyframe folder the caller
+    removes once this commits."""
     space = space_for(session, principal, name, Permission.SPACE_ADMIN)
     SpaceRepository(session).delete(space)
+    return space.id

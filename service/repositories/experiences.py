@@ -2,6 +2,7 @@ from __future__ import annotations
 
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from sqlalchemy import case, delete, func, or_, select, update
 from sqlalchemy.orm import Session
@@ -132,6 +133,15 @@ class ExperienceRepository:
             ).where(Experience.space_id == space_id)
         )
         return [CollectionCandidate(*row) for row in rows]
+
+    def observations(self, ids: Collection[int]) -> list[dict[str, Any]]:
+        chunk = sorted(ids)
+        found: list[dict[str, Any]] = []
+        for start in range(0, len(chunk), 500):
+            found += self.session.scalars(
+                select(Experience.observation).where(Experience.id.in_(chunk[start : start + 500]))
+            )
+        return found
 
     def delete_ids(self, ids: Collection[int]) -> int:
         if not ids:

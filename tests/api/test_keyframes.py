@@ -4,6 +4,7 @@ bad ones are a 422 and leave nothing behind."""
 from __future__ import annotations
 
 import base64
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -166,3 +167,82 @@ def test_only_png_jpeg_and_webp_decoders_see_the_bytes(
         assert _post(api, {"data": data}).status_code == 422
     assert tried == []
     assert _post(api, {"data": png_base64(2)}).status_code == 201
+
+
+def test_two_threads_saving_one_image_both_succeed(tmp_path: Path) -> None:
+    from service.storage.keyframes import KeyframeStore
+
+    store = KeyframeStore(tmp_path / "keyframes")
+    failures: list[str] = []
+    for round_ in range(60):
+        checked = store.check({"data": noise_base64((48, 48), seed=round_)}, "frame")
+        gate = threading.Barrier(4)
+
+        def save(checked: Any = checked, gate: threading.Barrier = gate) -> None:
+            gate.wait(5)
+            try:
+                store.save(1, checked)
+            except OSError as error:
+                failures.append(repr(error))
+
+        threads = [threading.Thread(target=save) for _ in range(4)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join(10)
+        assert (store.root / "1" / f"{checked.sha256}.png").read_bytes() == checked.data
+    assert failures == []
+    assert sorted(p.name for p in (store.root / "1").iterdir() if p.name.startswith(".")) == []
+
+
+def _files(settings: Settings) -> set[str]:
+    return {p.name for p in _stored_files(settings)}
+
+
+def test_collected_experiences_take_their_files_with_them(api: Api, app_settings: Settings) -> None:
+    api.space(n_max=10, folded_ttl_episodes=1)
+    images = [png_base64(n) for n in range(12)]
+    shared = images[0]
+    for n, data in enumerate(images):
+        assert _post(api, {"data": data}, n=n).status_code == 201
+    # The newest experience shows the oldest one's image again: that file must stay.
+    assert _post(api, {"data": shared}, n=12).status_code == 201
+    assert len(_files(app_settings)) == 12
+    ended = api.post("/v1/spaces/lab/episodes/1/end", json={"success": True}).json()
+    assert ended["collected"] == 3
+    kept = api.get("/v1/spaces/lab/experiences").json()["items"]
+    wanted = {f["uri"].rsplit("/", 1)[1] for e in kept for f in e["observation"]["keyframes"]}
+    assert _files(app_settings) == wanted
+    assert keyframe_name(shared) in wanted
+    for name in wanted:
+        assert api.get(f"/v1/spaces/lab/keyframes/{name}").status_code == 200
+
+
+def test_a_deleted_space_takes_its_files_with_it(api: Api, app_settings: Settings) -> None:
+    api.space()
+    api.space("other")
+    assert _post(api, {"data": png_base64(1)}).status_code == 201
+    other = experience(1, observation={"keyframes": [{"data": png_base64(2)}]})
+    assert api.post("/v1/spaces/other/experiences", json=other).status_code == 201
+    assert api.delete("/v1/spaces/lab").status_code == 204
+    assert _files(app_settings) == {keyframe_name(png_base64(2))}
+
+
+def test_a_failed_write_leaves_no_file_behind(
+    api: Api, app_settings: Settings, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from sqlalchemy.exc import OperationalError
+
+    from service.operations import experiences
+
+    api.space()
+    assert _post(api, {"data": png_base64(1)}, n=1).status_code == 201
+
+    def broken(*_: object) -> None:
+        raise OperationalError("INSERT", {}, Exception("disk I/O error"))
+
+    monkeypatch.setattr(experiences, "_write", broken)
+    failed = _post(api, {"data": png_base64(1)}, {"data": png_base64(2)}, n=2)
+    assert failed.status_code == 503
+    # The image an earlier experience uses stays; the new one goes with the failed write.
+    assert _files(app_settings) == {keyframe_name(png_base64(1))}
