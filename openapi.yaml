@@ -85,7 +85,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -140,7 +140,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -199,7 +199,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -264,7 +264,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -356,6 +356,7 @@ paths:
         schema:
           anyOf:
           - type: string
+            maxLength: 512
           - type: 'null'
           description: next_cursor of the previous page
           title: Cursor
@@ -389,7 +390,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -458,7 +459,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -525,7 +526,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -582,7 +583,9 @@ paths:
       tags:
       - operations
       summary: Metrics
-      description: 'Prometheus text format: requests, latency, experiences, rules per tier.'
+      description: 'Prometheus text format: requests, latency, experiences, rules per tier. A key scoped
+
+        to some spaces sees only the series of those spaces.'
       operationId: metrics
       responses:
         '200':
@@ -602,7 +605,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -649,7 +652,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -680,6 +683,7 @@ paths:
         schema:
           anyOf:
           - type: string
+            maxLength: 512
           - type: 'null'
           description: next_cursor of the previous page
           title: Cursor
@@ -713,7 +717,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -759,7 +763,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -826,7 +830,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -879,7 +883,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -938,6 +942,7 @@ paths:
         schema:
           anyOf:
           - type: string
+            maxLength: 512
           - type: 'null'
           description: next_cursor of the previous page
           title: Cursor
@@ -971,7 +976,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1028,7 +1033,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1092,7 +1097,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1168,7 +1173,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1243,7 +1248,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1294,6 +1299,7 @@ paths:
         schema:
           anyOf:
           - type: string
+            maxLength: 512
           - type: 'null'
           description: next_cursor of the previous page
           title: Cursor
@@ -1327,7 +1333,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1385,6 +1391,7 @@ paths:
         schema:
           anyOf:
           - type: string
+            maxLength: 512
           - type: 'null'
           description: next_cursor of the previous page
           title: Cursor
@@ -1418,7 +1425,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1475,7 +1482,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1539,7 +1546,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1615,7 +1622,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1690,7 +1697,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1741,6 +1748,7 @@ paths:
         schema:
           anyOf:
           - type: string
+            maxLength: 512
           - type: 'null'
           description: next_cursor of the previous page
           title: Cursor
@@ -1774,7 +1782,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1836,7 +1844,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1897,7 +1905,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1955,7 +1963,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -1980,6 +1988,7 @@ paths:
         schema:
           anyOf:
           - type: string
+            maxLength: 512
           - type: 'null'
           description: next_cursor of the previous page
           title: Cursor
@@ -2013,7 +2022,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -2055,7 +2064,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '429':
-          description: The key is over its request rate; see Retry-After
+          description: The key, or an address that failed to authenticate, is over its rate; see Retry-After
           content:
             application/json:
               schema:
@@ -2155,12 +2164,14 @@ components:
           anyOf:
           - additionalProperties: true
             type: object
+            description: A JSON object at most 64 levels deep
           - type: 'null'
           title: Before
         after:
           anyOf:
           - additionalProperties: true
             type: object
+            description: A JSON object at most 64 levels deep
           - type: 'null'
           title: After
         at:
@@ -2723,7 +2734,7 @@ components:
           minLength: 1
           format: uri
           title: Base Url
-          description: Ends before /chat/completions, e.g. http://host/v1
+          description: Ends before /chat/completions, e.g. http://host/v1; must be on the service's PHYSMEM_REFLECTION_BASE_URLS
         model:
           type: string
           maxLength: 200
@@ -2735,7 +2746,7 @@ components:
             pattern: ^[A-Za-z_][A-Za-z0-9_]{0,127}$
           - type: 'null'
           title: Api Key Env
-          description: Env var with key
+          description: Env var with the key; its name must start with PHYSMEM_LLM_
         timeout_seconds:
           type: number
           maximum: 600.0
@@ -3060,6 +3071,12 @@ components:
           type: string
           format: date-time
           title: At
+        imported:
+          type: boolean
+          title: Imported
+          description: 'Came in with an import: key_id and at are what the file said, not a change made
+            in this service'
+          default: false
       type: object
       required:
       - id

@@ -4,6 +4,7 @@ clients only differ in how they send."""
 from __future__ import annotations
 
 import json
+import uuid
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
@@ -34,6 +35,9 @@ from physmem_client.models import (
 T = TypeVar("T")
 M = TypeVar("M", bound=BaseModel)
 
+PAGE = 500  # items per page when a list is read to its end
+Paged = tuple[list[M], str | None]
+
 
 @dataclass(frozen=True)
 class Call(Generic[T]):
@@ -59,6 +63,18 @@ def _items(model: type[M]) -> Callable[[httpx.Response], list[M]]:
     return lambda response: [model.model_validate(i) for i in response.json()["items"]]
 
 
+def _page(model: type[M]) -> Callable[[httpx.Response], Paged[M]]:
+    def parse(response: httpx.Response) -> Paged[M]:
+        body = response.json()
+        return [model.model_validate(i) for i in body["items"]], body["next_cursor"]
+
+    return parse
+
+
+def _paging(cursor: str | None, limit: int | None = None) -> dict[str, Any]:
+    return {"limit": limit or PAGE, **({"cursor": cursor} if cursor else {})}
+
+
 def _rule(response: httpx.Response) -> Rule:
     rule = Rule.model_validate(response.json())
     rule.etag = response.headers.get("etag")
@@ -82,8 +98,8 @@ def get_space(space: str) -> Call[Space]:
     return Call("GET", _space(space), _one(Space))
 
 
-def list_spaces() -> Call[list[Space]]:
-    return Call("GET", "/v1/spaces", _items(Space), params={"limit": 500})
+def list_spaces(cursor: str | None) -> Call[Paged[Space]]:
+    return Call("GET", "/v1/spaces", _page(Space), params=_paging(cursor))
 
 
 def configure_space(space: str, config: Mapping[str, Any]) -> Call[Space]:
@@ -94,7 +110,16 @@ def delete_space(space: str) -> Call[None]:
     return Call("DELETE", _space(space), _nothing)
 
 
+def _identified(experience: Experience) -> Experience:
+    """An experience without a client_id gets one here, once: every retry of this call sends
+    the same id, so a write whose answer was lost is not stored twice."""
+    if experience.client_id is not None:
+        return experience
+    return experience.model_copy(update={"client_id": f"client-{uuid.uuid4().hex}"})
+
+
 def record(space: str, experiences: Sequence[Experience]) -> Call[list[RecordResult]]:
+    experiences = [_identified(e) for e in experiences]
     if len(experiences) == 1:
         return Call(
             "POST",
@@ -110,9 +135,10 @@ def record(space: str, experiences: Sequence[Experience]) -> Call[list[RecordRes
     )
 
 
-def experiences(space: str, **filters: Any) -> Call[list[StoredExperience]]:
-    params = {k: v for k, v in filters.items() if v is not None}
-    return Call("GET", _space(space) + "/experiences", _items(StoredExperience), params=params)
+def experiences(space: str, cursor: str | None, **filters: Any) -> Call[Paged[StoredExperience]]:
+    params = {k: v for k, v in filters.items() if v is not None and k != "cursor"}
+    params.update(_paging(cursor, params.pop("limit", None)))
+    return Call("GET", _space(space) + "/experiences", _page(StoredExperience), params=params)
 
 
 def end_episode(space: str, episode: str, success: bool, score: float | None) -> Call[EpisodeEnd]:
@@ -148,23 +174,9 @@ def consolidate(space: str) -> Call[ConsolidationReport]:
 
 def rules(
     space: str, tier: str, status: str | None, action_type: str | None, cursor: str | None
-) -> Call[tuple[list[Rule], str | None]]:
-    params = {
-        k: v
-        for k, v in {
-            "status": status,
-            "action_type": action_type,
-            "cursor": cursor,
-            "limit": 500,
-        }.items()
-        if v is not None
-    }
-
-    def parse(response: httpx.Response) -> tuple[list[Rule], str | None]:
-        body = response.json()
-        return [Rule.model_validate(i) for i in body["items"]], body["next_cursor"]
-
-    return Call("GET", f"{_space(space)}/{tier}", parse, params=params)
+) -> Call[Paged[Rule]]:
+    params = {k: v for k, v in {"status": status, "action_type": action_type}.items() if v}
+    return Call("GET", f"{_space(space)}/{tier}", _page(Rule), params={**params, **_paging(cursor)})
 
 
 def get_rule(space: str, tier: str, rule_id: str) -> Call[Rule]:
@@ -196,12 +208,12 @@ def delete_rule(space: str, tier: str, rule_id: str, etag: str | None) -> Call[N
     )
 
 
-def history(space: str, tier: str, rule_id: str) -> Call[list[RuleChange]]:
+def history(space: str, tier: str, rule_id: str, cursor: str | None) -> Call[Paged[RuleChange]]:
     return Call(
         "GET",
         f"{_space(space)}/{tier}/{quote(rule_id, safe='')}/history",
-        _items(RuleChange),
-        params={"limit": 500},
+        _page(RuleChange),
+        params=_paging(cursor),
     )
 
 

@@ -5,14 +5,15 @@ from __future__ import annotations
 
 import asyncio
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
 import httpx
+from pydantic import BaseModel
 
 from physmem_client import calls
-from physmem_client.calls import Call
+from physmem_client.calls import Call, Paged
 from physmem_client.episode import Episode
 from physmem_client.models import (
     ApiKey,
@@ -42,6 +43,7 @@ from physmem_client.transport import (
 )
 
 T = TypeVar("T")
+M = TypeVar("M", bound=BaseModel)
 TIERS = {"hypothesis": "hypotheses", "principle": "principles"}
 
 
@@ -97,6 +99,16 @@ class MemoryClient:
             return finish(call, response)
         raise exhausted(call, response, error)
 
+    def _every(self, page: Callable[[str | None], Call[Paged[M]]]) -> list[M]:
+        """Every item of a list, page after page."""
+        found: list[M] = []
+        cursor: str | None = None
+        while True:
+            items, cursor = self._run(page(cursor))
+            found += items
+            if cursor is None:
+                return found
+
     # spaces
     def create_space(
         self, name: str, task: TaskCard, config: Mapping[str, Any] | None = None
@@ -107,7 +119,7 @@ class MemoryClient:
         return self._run(calls.get_space(space or self.space))
 
     def list_spaces(self) -> list[Space]:
-        return self._run(calls.list_spaces())
+        return self._every(calls.list_spaces)
 
     def configure(self, config: Mapping[str, Any], space: str | None = None) -> Space:
         return self._run(calls.configure_space(space or self.space, config))
@@ -142,7 +154,8 @@ class MemoryClient:
         return self._run(calls.context(self.space, action_type, state, q, k))
 
     def experiences(self, **filters: Any) -> list[StoredExperience]:
-        return self._run(calls.experiences(self.space, **filters))
+        """Every experience that matches ``filters``, read ``limit`` (default 500) at a time."""
+        return self._every(lambda cursor: calls.experiences(self.space, cursor, **filters))
 
     def stats(self) -> Stats:
         return self._run(calls.stats(self.space))
@@ -151,15 +164,9 @@ class MemoryClient:
     def rules(
         self, tier: str = "principle", status: str | None = None, action_type: str | None = None
     ) -> list[Rule]:
-        found: list[Rule] = []
-        cursor: str | None = None
-        while True:
-            page, cursor = self._run(
-                calls.rules(self.space, TIERS[tier], status, action_type, cursor)
-            )
-            found += page
-            if cursor is None:
-                return found
+        return self._every(
+            lambda cursor: calls.rules(self.space, TIERS[tier], status, action_type, cursor)
+        )
 
     def rule(self, rule_id: str, tier: str = "principle") -> Rule:
         return self._run(calls.get_rule(self.space, TIERS[tier], rule_id))
@@ -177,7 +184,7 @@ class MemoryClient:
         self._run(calls.delete_rule(self.space, TIERS[rule.tier], rule.id, rule.etag))
 
     def history(self, rule_id: str, tier: str = "principle") -> list[RuleChange]:
-        return self._run(calls.history(self.space, TIERS[tier], rule_id))
+        return self._every(lambda cursor: calls.history(self.space, TIERS[tier], rule_id, cursor))
 
     def consolidate(self) -> ConsolidationReport:
         return self._run(calls.consolidate(self.space))
@@ -245,6 +252,15 @@ class AsyncMemoryClient:
             return finish(call, response)
         raise exhausted(call, response, error)
 
+    async def _every(self, page: Callable[[str | None], Call[Paged[M]]]) -> list[M]:
+        found: list[M] = []
+        cursor: str | None = None
+        while True:
+            items, cursor = await self._run(page(cursor))
+            found += items
+            if cursor is None:
+                return found
+
     async def create_space(
         self, name: str, task: TaskCard, config: Mapping[str, Any] | None = None
     ) -> Space:
@@ -254,7 +270,7 @@ class AsyncMemoryClient:
         return await self._run(calls.get_space(space or self.space))
 
     async def list_spaces(self) -> list[Space]:
-        return await self._run(calls.list_spaces())
+        return await self._every(calls.list_spaces)
 
     async def configure(self, config: Mapping[str, Any], space: str | None = None) -> Space:
         return await self._run(calls.configure_space(space or self.space, config))
@@ -263,26 +279,22 @@ class AsyncMemoryClient:
         await self._run(calls.delete_space(space))
 
     async def experiences(self, **filters: Any) -> list[StoredExperience]:
-        return await self._run(calls.experiences(self.space, **filters))
+        return await self._every(lambda cursor: calls.experiences(self.space, cursor, **filters))
 
     async def rules(
         self, tier: str = "principle", status: str | None = None, action_type: str | None = None
     ) -> list[Rule]:
-        found: list[Rule] = []
-        cursor: str | None = None
-        while True:
-            page, cursor = await self._run(
-                calls.rules(self.space, TIERS[tier], status, action_type, cursor)
-            )
-            found += page
-            if cursor is None:
-                return found
+        return await self._every(
+            lambda cursor: calls.rules(self.space, TIERS[tier], status, action_type, cursor)
+        )
 
     async def delete_rule(self, rule: Rule) -> None:
         await self._run(calls.delete_rule(self.space, TIERS[rule.tier], rule.id, rule.etag))
 
     async def history(self, rule_id: str, tier: str = "principle") -> list[RuleChange]:
-        return await self._run(calls.history(self.space, TIERS[tier], rule_id))
+        return await self._every(
+            lambda cursor: calls.history(self.space, TIERS[tier], rule_id, cursor)
+        )
 
     async def create_key(
         self, role: str, spaces: Sequence[str] | None = None, name: str = ""

@@ -23,7 +23,7 @@ from physmem_client import (
 )
 
 from tests.clients.conftest import FAST
-from tests.clients.flaky import flaky_server
+from tests.clients.flaky import flaky_server, lossy_proxy
 from tests.conftest import ADMIN
 from tests.e2e.server import Server
 from tests.synthetic import World
@@ -155,3 +155,50 @@ def test_connection_refused_is_unavailable() -> None:
     ):
         client.context()
     assert raised.value.status == 0
+
+
+def test_a_record_without_client_id_retried_after_a_lost_answer_is_stored_once(
+    server: Server,
+) -> None:
+    with MemoryClient(server.url, ADMIN, "lab") as admin:
+        admin.create_space("lab", TaskCard(name="lab"))
+    bare = Experience(episode="1", action=Action(type="pick"), outcome=Outcome(success=True))
+    with (
+        lossy_proxy(server.url, lose=1) as url,
+        MemoryClient(url, ADMIN, "lab", retry=FAST) as client,
+    ):
+        answered = client.record(bare)
+        many = client.record_many([bare, bare])
+    assert answered.client_id is not None
+    assert len({answered.client_id, *(r.client_id for r in many)}) == 3
+    with MemoryClient(server.url, ADMIN, "lab") as admin:
+        assert len(admin.experiences()) == 3
+
+
+def test_lists_are_read_to_their_end(server: Server, monkeypatch: pytest.MonkeyPatch) -> None:
+    from physmem_client import calls
+
+    monkeypatch.setattr(calls, "PAGE", 2)
+    with MemoryClient(server.url, ADMIN, "lab", retry=FAST) as admin:
+        for name in ("lab", "a", "b", "c", "d"):
+            admin.create_space(name, TaskCard(name=name))
+        assert sorted(s.name for s in admin.list_spaces()) == ["a", "b", "c", "d", "lab"]
+        admin.record_many(
+            [Experience.model_validate(e) for e in World(seed=1).episode(0)]  # six steps
+        )
+        assert len(admin.experiences()) == 6
+        assert len(admin.experiences(limit=4)) == 6
+        rule = admin.add_rule(AVOID)
+        for confidence in (0.5, 0.6, 0.7, 0.8):
+            rule = admin.update_rule(rule, RuleChanges(confidence=confidence))
+        assert len(admin.history(rule.id)) == 5
+
+    async def flow() -> tuple[int, int, int]:
+        async with AsyncMemoryClient(server.url, ADMIN, "lab", retry=FAST) as client:
+            return (
+                len(await client.list_spaces()),
+                len(await client.experiences()),
+                len(await client.history(rule.id)),
+            )
+
+    assert asyncio.run(flow()) == (5, 6, 5)
