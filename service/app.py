@@ -17,7 +17,7 @@ from sqlalchemy.exc import IntegrityError
 from service import __version__
 from service.api import experiences, handlers, health, keys, memory, rules, spaces, transfer
 from service.api.deps import Runtime
-from service.api.middleware import BodyLimit, RequestMetrics
+from service.api.middleware import BodyLimit, PlainURLs, RequestMetrics
 from service.db.engine import build_engine
 from service.db.migrate import head_revision
 from service.db.session import Database
@@ -139,6 +139,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(router)
     handlers.install(app)
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    app.add_middleware(PlainURLs)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,

@@ -4,6 +4,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Query, Response, status
 
+from service.api.bodies import CheckedBodies
 from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import episodes, experiences, keyframes
 from service.repositories.experiences import ExperienceFilter
@@ -17,7 +18,7 @@ from service.schemas.experience import (
     RecordResult,
 )
 
-router = APIRouter(prefix="/v1/spaces/{space}", tags=["experiences"])
+router = APIRouter(prefix="/v1/spaces/{space}", tags=["experiences"], route_class=CheckedBodies)
 
 REPLAYED = "Idempotent-Replayed"
 

@@ -43,11 +43,8 @@ def _http(request: Request, error: Exception) -> JSONResponse:
     assert isinstance(error, StarletteHTTPException)
     # A body that is not even JSON (or not UTF-8) is invalid input like any other: 422.
     status = 422 if error.status_code == 400 else error.status_code
-    detail = error.detail
-    if isinstance(error.__cause__, RecursionError):
-        detail = "body: nested too deeply to parse; JSON inputs are bounded in depth"
     return JSONResponse(
-        {"detail": detail}, status_code=status, headers=getattr(error, "headers", None)
+        {"detail": error.detail}, status_code=status, headers=getattr(error, "headers", None)
     )
 
 

@@ -2,12 +2,13 @@ from __future__ import annotations
 
 from fastapi import APIRouter, status
 
+from service.api.bodies import CheckedBodies
 from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import keys
 from service.schemas.common import Page
 from service.schemas.key import KeyCreate, KeyCreated, KeyRead
 
-router = APIRouter(prefix="/v1/keys", tags=["keys"])
+router = APIRouter(prefix="/v1/keys", tags=["keys"], route_class=CheckedBodies)
 
 
 @router.post(

@@ -1,4 +1,4 @@
-"""ASGI middleware: body size limit and request metrics."""
+"""ASGI middleware: body size limit, URLs without NUL, and request metrics."""
 
 from __future__ import annotations
 
@@ -12,11 +12,15 @@ from service.metrics import Metrics
 
 
 async def _too_large(send: Send, limit: int) -> None:
-    body = json.dumps({"detail": f"request body is larger than {limit} bytes"}).encode()
+    await _refuse(send, 413, f"request body is larger than {limit} bytes")
+
+
+async def _refuse(send: Send, status: int, detail: str) -> None:
+    body = json.dumps({"detail": detail}).encode()
     await send(
         {
             "type": "http.response.start",
-            "status": 413,
+            "status": status,
             "headers": [
                 (b"content-type", b"application/json"),
                 (b"content-length", str(len(body)).encode()),
@@ -73,6 +77,24 @@ class BodyLimit:
             return await receive()
 
         await self.app(scope, replay, send)
+
+
+class PlainURLs:
+    """422 for a path or query string with an encoded NUL (``%00``): no name, id or filter
+    holds one, and PostgreSQL refuses it as a query parameter."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and (
+            b"%00" in scope.get("raw_path", b"")
+            or b"%00" in scope.get("query_string", b"")
+            or "\x00" in scope.get("path", "")
+        ):
+            await _refuse(send, 422, "the URL contains a NUL character")
+            return
+        await self.app(scope, receive, send)
 
 
 class RequestMetrics:

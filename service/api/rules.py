@@ -4,6 +4,7 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query, Response, status
 
+from service.api.bodies import CheckedBodies
 from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, WorkDep, errors
 from service.operations import rules
 from service.schemas.common import Page
@@ -15,7 +16,9 @@ ActionFilter = Annotated[str | None, Query(max_length=100)]
 def tier_router(
     tier: Literal["hypothesis", "principle"], plural: str, statuses: tuple[str, ...]
 ) -> APIRouter:
-    router = APIRouter(prefix="/v1/spaces/{space}/" + plural, tags=[plural])
+    router = APIRouter(
+        prefix="/v1/spaces/{space}/" + plural, tags=[plural], route_class=CheckedBodies
+    )
     noun = plural[:-1].capitalize() if tier == "principle" else "Hypothesis"
     many = plural.capitalize()
     Status = Literal[statuses]  # type: ignore[valid-type]  # noqa: N806  (resolved at runtime)

@@ -2,12 +2,13 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response, status
 
+from service.api.bodies import CheckedBodies
 from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import spaces
 from service.schemas.common import Page
 from service.schemas.space import SpaceCreate, SpaceRead, SpaceUpdate
 
-router = APIRouter(prefix="/v1/spaces", tags=["spaces"])
+router = APIRouter(prefix="/v1/spaces", tags=["spaces"], route_class=CheckedBodies)
 
 
 @router.post(

@@ -4,11 +4,12 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query
 
+from service.api.bodies import CheckedBodies
 from service.api.deps import PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import transfer
 from service.schemas.rule import ImportResult, Transfer
 
-router = APIRouter(prefix="/v1/spaces/{space}", tags=["transfer"])
+router = APIRouter(prefix="/v1/spaces/{space}", tags=["transfer"], route_class=CheckedBodies)
 
 
 @router.get("/export", operation_id="exportRules", responses=errors(403, 404))

@@ -14,7 +14,7 @@ from service.auth import Permission, Principal
 from service.errors import Forbidden, Invalid, NotFound
 from service.models import Space
 from service.repositories.spaces import SpaceHead, SpaceRepository
-from service.schemas.common import loads_shallow
+from service.schemas.jsontext import loads
 from service.schemas.space import SpaceConfig
 
 
@@ -77,7 +77,7 @@ def decode_cursor(cursor: str | None) -> Any:
     try:
         padded = cursor + "=" * (-len(cursor) % 4)
         # Ours are a number, a name or a pair; anything deeper is not one of them.
-        return loads_shallow(base64.urlsafe_b64decode(padded.encode()), limit=3)
+        return loads(base64.urlsafe_b64decode(padded.encode()), limit=3)
     except (ValueError, binascii.Error, UnicodeDecodeError):
         raise Invalid("cursor: not a cursor this service issued") from None
 

@@ -27,8 +27,9 @@ from service.loop.rules import RuleView, expectation
 from service.operations.common import allowed, config_of, head_for
 from service.operations.served import ServedCache, ServedRuleData, SpaceHeads
 from service.repositories.spaces import SpaceHead
-from service.schemas.common import MAX_STATE_DEPTH, TooDeep, loads_shallow
+from service.schemas.common import MAX_STATE_DEPTH
 from service.schemas.context import ContextRead, ServedRule
+from service.schemas.jsontext import BadJSON, loads, located
 from service.schemas.space import SpaceConfig
 
 
@@ -37,9 +38,9 @@ def parse_state(text: str | None) -> dict[str, Any] | None:
     if text is None:
         return None
     try:
-        state = loads_shallow(text, MAX_STATE_DEPTH)
-    except TooDeep as error:
-        raise Invalid(f"state: {error}") from None
+        state = loads(text, MAX_STATE_DEPTH)
+    except BadJSON as error:
+        raise Invalid(located("state", error)) from None
     except ValueError:
         raise Invalid("state: not valid JSON") from None
     if not isinstance(state, dict):

@@ -15,7 +15,7 @@ from typing import Any
 
 import httpx
 
-from service.schemas.common import TooDeep, loads_shallow
+from service.schemas.jsontext import BadJSON, loads
 
 RETRY_AFTER_CAP = 30.0
 _RETRYABLE = frozenset({408, 409, 429, 500, 502, 503, 504})
@@ -129,9 +129,9 @@ def complete(
             else:
                 if response.status_code == 200:
                     try:
-                        body = loads_shallow(response.content)
-                    except TooDeep as error:
-                        raise BadReply(f"the endpoint's answer is {error}") from error
+                        body = loads(response.content)
+                    except BadJSON as error:
+                        raise BadReply(f"the endpoint's answer: {error}") from error
                     except ValueError as error:
                         raise BadReply("the endpoint's answer is not JSON") from error
                     return _parse(body, attempt + 1)

@@ -17,7 +17,7 @@ from typing import Any
 from physmem_client.predicates import PredicateError, validate
 
 from service.reflection.base import Case, Draft
-from service.schemas.common import TooDeep, loads_shallow
+from service.schemas.jsontext import BadJSON, TooDeep, loads, located
 
 DRAFT_FIELDS = frozenset(
     {"type", "statement", "trigger_conditions", "evidence", "actions", "when", "expect"}
@@ -184,10 +184,14 @@ def read_reply(text: str, finish_reason: str) -> list[Any]:
     fenced = _FENCE.match(text)
     body = fenced.group(1) if fenced else text
     try:
-        parsed = loads_shallow(body)
+        parsed = loads(body)
     except TooDeep as error:
         # Rejected like any bad reply: this cluster waits, the rest of the cycle goes on.
-        raise Rejected("too_deep", f"the reply is {error}") from error
+        deep = f"the reply is nested deeper than {error.limit} levels"
+        raise Rejected("too_deep", deep) from error
+    except BadJSON as error:
+        # NaN, a NUL or a lone surrogate would fail the write of the whole cycle.
+        raise Rejected("not_storable", located("the reply", error)) from error
     except json.JSONDecodeError as error:
         raise Rejected("not_json", f"the reply is not JSON ({error.msg})") from error
     if not isinstance(parsed, dict):

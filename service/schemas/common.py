@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from typing import Annotated, Any, Generic, TypeVar
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+
+from service.schemas.jsontext import MAX_JSON_DEPTH, checked
 
 T = TypeVar("T")
 
@@ -60,52 +61,9 @@ def bounded(value: dict[str, Any]) -> dict[str, Any]:
     return value
 
 
-# Free-form JSON that is not a symbolic state (a rule snapshot in a history row, a model's
-# reply) may nest further: a predicate alone may be 16 levels of combinators.
-MAX_JSON_DEPTH = 64
-
-
-class TooDeep(ValueError):
-    def __init__(self, limit: int) -> None:
-        super().__init__(f"nested deeper than {limit} levels")
-        self.limit = limit
-
-
-def depth_of(value: object) -> int:
-    """How many levels a JSON value has (a scalar is one, ``{"a": [1]}`` three), counted
-    without recursion, so no nesting can exhaust the stack."""
-    deepest = 0
-    stack: list[tuple[object, int]] = [(value, 1)]
-    while stack:
-        item, depth = stack.pop()
-        deepest = max(deepest, depth)
-        if isinstance(item, dict):
-            stack.extend((child, depth + 1) for child in item.values())
-        elif isinstance(item, list):
-            stack.extend((child, depth + 1) for child in item)
-    return deepest
-
-
-def shallow(value: Any, limit: int = MAX_JSON_DEPTH) -> Any:
-    """``value`` itself, or :class:`TooDeep` when it nests deeper than ``limit`` levels."""
-    if depth_of(value) > limit:
-        raise TooDeep(limit)
-    return value
-
-
-def loads_shallow(text: str | bytes, limit: int = MAX_JSON_DEPTH) -> Any:
-    """``json.loads``, but a document nested deeper than ``limit`` is :class:`TooDeep`; one
-    deep enough to exhaust the parser's own stack is too."""
-    try:
-        value = json.loads(text)
-    except RecursionError:
-        raise TooDeep(limit) from None
-    return shallow(value, limit)
-
-
 ShallowJSON = Annotated[
     dict[str, Any],
-    AfterValidator(shallow),
+    AfterValidator(checked),
     Field(description=f"A JSON object at most {MAX_JSON_DEPTH} levels deep"),
 ]
 

@@ -165,6 +165,13 @@ def test_a_good_reply_becomes_a_hypothesis_and_its_tokens_are_counted(
         (reply([GOOD]), "bad_shape"),
         (Answer(text='{"hypotheses": ' + "[" * 5000 + "]" * 5000 + "}"), "too_deep"),
         (Answer(text='{"hypotheses": [' + '{"a":' * 70 + "1" + "}" * 70 + "]}"), "too_deep"),
+        (
+            Answer(
+                text='{"hypotheses": [{"type": "AVOID", "statement": "s", "actions": ["insert"], '
+                '"when": {"key": "blocked_by", "op": "in", "value": [NaN]}}]}'
+            ),
+            "not_storable",
+        ),
     ],
 )
 def test_a_bad_reply_is_rejected_and_the_cluster_is_tried_again(
