@@ -7,6 +7,7 @@ import logging
 import sys
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from functools import partial
 
 import anyio.to_thread
 from fastapi import FastAPI
@@ -16,18 +17,20 @@ from sqlalchemy.exc import IntegrityError
 from service import __version__
 from service.api import experiences, handlers, health, keys, memory, rules, spaces, transfer
 from service.api.deps import Runtime
-from service.api.middleware import BodyLimit, RequestMetrics
+from service.api.middleware import BodyLimit, PlainURLs, RequestMetrics
 from service.db.engine import build_engine
 from service.db.migrate import head_revision
 from service.db.session import Database
 from service.jobs import scheduler as scheduler_module
 from service.jobs.consolidation import Consolidator
+from service.jobs.keyframes import sweep
 from service.jobs.locks import SpaceLocks
 from service.metrics import Metrics
 from service.operations import keys as key_operations
 from service.operations.keys import Authenticator
 from service.operations.served import ServedCache, SpaceHeads
 from service.ratelimit import RateLimiter
+from service.reflection import endpoints
 from service.settings import Settings
 from service.storage.keyframes import KeyframeStore
 
@@ -69,6 +72,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         database, SpaceLocks(database.engine, settings.data_dir / "locks"), metrics, keyframes
     )
     heads = SpaceHeads(settings.space_cache_seconds)
+    policy = endpoints.EndpointPolicy.of(settings)
+    # Cycles build their drafters without the settings at hand; they obey the process's policy.
+    endpoints.install(policy)
     served = ServedCache()
     database.on_commit(heads.forget)
     database.on_commit(served.forget)
@@ -79,10 +85,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         metrics=metrics,
         consolidator=consolidator,
         limiter=RateLimiter(settings.rate_limit_per_second, settings.rate_limit_burst),
+        failures=RateLimiter(settings.auth_failures_per_second, settings.auth_failure_burst),
         served=served,
         heads=heads,
         keyframes=keyframes,
         head_revision=head_revision(),
+        endpoints=policy,
     )
 
     @asynccontextmanager
@@ -97,7 +105,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         gc.collect()
         gc.freeze()
         scheduler = (
-            scheduler_module.start(consolidator, settings.scheduler_tick_seconds)
+            scheduler_module.start(
+                consolidator,
+                settings.scheduler_tick_seconds,
+                partial(sweep, database, keyframes, settings.keyframe_orphan_seconds),
+                settings.keyframe_sweep_seconds,
+            )
             if settings.scheduler
             else None
         )
@@ -126,6 +139,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(router)
     handlers.install(app)
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    app.add_middleware(PlainURLs)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,

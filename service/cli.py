@@ -1,4 +1,4 @@
-"""`physmem serve | migrate | openapi | consolidate | keys | export | import | mcp`."""
+"""`physmem serve | migrate | openapi | consolidate | sweep | keys | export | import | mcp`."""
 
 from __future__ import annotations
 
@@ -80,8 +80,10 @@ def consolidate(args: argparse.Namespace, settings: Settings) -> int:
     from service.jobs.locks import SpaceLocks
     from service.metrics import Metrics
     from service.operations.consolidation import authorize
+    from service.reflection import endpoints
     from service.schemas.report import ConsolidationReportRead
 
+    endpoints.install(endpoints.EndpointPolicy.of(settings))
     database = _database(settings)
     with database.unit_of_work(write=False) as session:
         space = authorize(session, CONSOLE, args.space)
@@ -92,6 +94,20 @@ def consolidate(args: argparse.Namespace, settings: Settings) -> int:
         ConsolidationReportRead.model_validate(report, from_attributes=True).model_dump_json(
             indent=2
         )
+    )
+    return 0
+
+
+def sweep(args: argparse.Namespace, settings: Settings) -> int:
+    from service.jobs.keyframes import sweep as run
+    from service.storage.keyframes import KeyframeStore
+
+    database = _database(settings)
+    store = KeyframeStore(settings.keyframe_dir, settings.keyframe_max_bytes)
+    swept = run(database, store, settings.keyframe_orphan_seconds)
+    print(
+        f"folders of deleted spaces: {swept.spaces}, unreferenced files removed: "
+        f"{swept.removed} ({swept.adopted} of them from failed writes)"
     )
     return 0
 
@@ -159,6 +175,9 @@ def parser() -> argparse.ArgumentParser:
     con = commands.add_parser("consolidate", help="run one consolidation cycle")
     con.add_argument("space")
     con.set_defaults(handler=consolidate)
+    commands.add_parser("sweep", help="remove keyframe files no experience refers to").set_defaults(
+        handler=sweep
+    )
     key = commands.add_parser("keys", help="create, list and revoke API keys")
     key_commands = key.add_subparsers(dest="keys_command", required=True)
     create = key_commands.add_parser("create")

@@ -19,16 +19,33 @@ class Settings(BaseSettings):
     keyframe_max_bytes: int = Field(
         default=512 * 1024, ge=1024, description="Largest inline keyframe image, decoded"
     )
+    keyframe_sweep_seconds: float = Field(
+        default=600.0, gt=0, description="How often files no experience refers to are removed"
+    )
+    keyframe_orphan_seconds: float = Field(
+        default=3600.0,
+        ge=0,
+        description="A file no row counts (a failed write) is removed once untouched this long",
+    )
     max_batch: int = Field(default=1000, ge=1, description="Experiences per batch POST")
     max_import: int = Field(default=5000, ge=1, description="Rules per import call")
     sqlite_synchronous: Literal["OFF", "NORMAL", "FULL", "EXTRA"] = "NORMAL"
     sqlite_busy_timeout_ms: int = Field(default=30_000, ge=0)
     reflection: Literal["induction", "openai"] = "induction"
     embedder: Literal["hashing", "minilm"] = "hashing"
+    reflection_base_urls: list[str] = Field(
+        default_factory=list,
+        description="Model endpoints an openai space may use (a JSON list of base URLs; a "
+        "space's base_url must be one of them or below one). Empty: none",
+    )
     scheduler: bool = Field(default=True, description="Run background consolidation in-process")
     scheduler_tick_seconds: float = Field(default=5.0, gt=0)
     rate_limit_per_second: float = Field(default=200.0, ge=0, description="Per key; 0: off")
     rate_limit_burst: int = Field(default=400, ge=1)
+    auth_failures_per_second: float = Field(
+        default=1.0, ge=0, description="Failed key lookups per client address; 0: off"
+    )
+    auth_failure_burst: int = Field(default=20, ge=1)
     cors_origins: list[str] = Field(default_factory=list, description="Empty: CORS off")
     space_cache_seconds: float = Field(
         default=1.0,

@@ -2,7 +2,7 @@
 eventual outcomes, probes, and the discounted evidence tallies of rules.
 
 Revision ID: 20261216_hindsight
-Revises: 20261213_initial
+Revises: 20261216_security
 Create Date: 2026-12-16 19:30:00
 """
 
@@ -12,7 +12,7 @@ import sqlalchemy as sa
 from alembic import op
 
 revision: str = "20261216_hindsight"
-down_revision: str | None = "20261213_initial"
+down_revision: str | None = "20261216_security"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 

@@ -4,8 +4,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Path, Query, Response, status
 
+from service.api.bodies import CheckedBodies
 from service.api.deps import Cursor, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
-from service.operations import episodes, experiences, recording
+from service.operations import episodes, experiences, keyframes, recording
 from service.repositories.experiences import ExperienceFilter
 from service.schemas.common import Page
 from service.schemas.episode import EpisodeEnd, EpisodeEndResult
@@ -17,7 +18,7 @@ from service.schemas.experience import (
     RecordResult,
 )
 
-router = APIRouter(prefix="/v1/spaces/{space}", tags=["experiences"])
+router = APIRouter(prefix="/v1/spaces/{space}", tags=["experiences"], route_class=CheckedBodies)
 
 REPLAYED = "Idempotent-Replayed"
 
@@ -45,7 +46,7 @@ def record_experiences(
     batch = isinstance(body, ExperienceBatch)
     items = body.experiences if isinstance(body, ExperienceBatch) else [body]
     # Images are decoded before the write transaction opens, so no lock waits on Pillow.
-    frames = recording.check_keyframes(state.keyframes, items)
+    frames = recording.check_keyframes(state.keyframes, items, who, space)
     # The operation runs its own two transactions: it decides before it takes the write lock.
     recorded = recording.record(
         state.database,
@@ -97,14 +98,17 @@ def end_episode(
     work: WorkDep,
     who: PrincipalDep,
     response: Response,
+    state: RuntimeDep,
 ) -> EpisodeEndResult:
     """Tick the space's episode clock: decay, collection, and whether consolidation is due.
     Ending an episode again answers what the first end did."""
     with work as db:
         result, first = episodes.end(db, who, space, episode, body)
-        if not first:
-            response.headers[REPLAYED] = "true"
-        return result
+    if not first:
+        response.headers[REPLAYED] = "true"
+    elif result.collected:
+        keyframes.release_unreferenced(state.database, state.keyframes)
+    return result
 
 
 @router.get(

@@ -2,12 +2,13 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response, status
 
+from service.api.bodies import CheckedBodies
 from service.api.deps import Cursor, IfMatch, Limit, PrincipalDep, RuntimeDep, WorkDep, errors
 from service.operations import spaces
 from service.schemas.common import Page
 from service.schemas.space import SpaceCreate, SpaceRead, SpaceUpdate
 
-router = APIRouter(prefix="/v1/spaces", tags=["spaces"])
+router = APIRouter(prefix="/v1/spaces", tags=["spaces"], route_class=CheckedBodies)
 
 
 @router.post(
@@ -21,7 +22,7 @@ def create_space(
             "reflection": state.settings.reflection,
             "embedder": state.settings.embedder,
         }
-        space = spaces.create(db, who, body, defaults)
+        space = spaces.create(db, who, body, defaults, state.endpoints)
         response.headers["ETag"] = spaces.etag(space)
         return spaces.read(space)
 
@@ -49,10 +50,11 @@ def update_space(
     work: WorkDep,
     who: PrincipalDep,
     response: Response,
+    state: RuntimeDep,
     if_match: IfMatch = None,
 ) -> SpaceRead:
     with work as db:
-        found = spaces.update(db, who, space, body, if_match)
+        found = spaces.update(db, who, space, body, if_match, state.endpoints)
         response.headers["ETag"] = spaces.etag(found)
         return spaces.read(found)
 
@@ -63,6 +65,8 @@ def update_space(
     operation_id="deleteSpace",
     responses=errors(403, 404),
 )
-def delete_space(space: str, work: WorkDep, who: PrincipalDep) -> None:
+def delete_space(space: str, work: WorkDep, who: PrincipalDep, state: RuntimeDep) -> None:
     with work as db:
-        spaces.delete(db, who, space)
+        gone = spaces.delete(db, who, space)
+    # After the commit: the id is never given again, so nothing can come to need the files.
+    state.keyframes.drop_space(gone)

@@ -14,6 +14,7 @@ from service.auth import Permission, Principal
 from service.errors import Forbidden, Invalid, NotFound
 from service.models import Space
 from service.repositories.spaces import SpaceHead, SpaceRepository
+from service.schemas.jsontext import loads
 from service.schemas.space import SpaceConfig
 
 
@@ -33,10 +34,18 @@ def allowed(principal: Principal, name: str, permission: Permission) -> None:
         raise Forbidden(f"this key is not scoped to space {name!r}")
 
 
-def space_for(session: Session, principal: Principal, name: str, permission: Permission) -> Space:
-    """The space a request acts on, once the key is allowed to act on it."""
+def space_for(
+    session: Session,
+    principal: Principal,
+    name: str,
+    permission: Permission,
+    *,
+    lock: bool = False,
+) -> Space:
+    """The space a request acts on, once the key is allowed to act on it; ``lock`` holds its
+    row until the transaction ends (for a check-then-write such as If-Match)."""
     allowed(principal, name, permission)
-    space = SpaceRepository(session).by_name(name)
+    space = SpaceRepository(session).by_name(name, lock=lock)
     if space is None:
         raise NotFound(f"no space {name!r}")
     return space
@@ -67,7 +76,8 @@ def decode_cursor(cursor: str | None) -> Any:
         return None
     try:
         padded = cursor + "=" * (-len(cursor) % 4)
-        return json.loads(base64.urlsafe_b64decode(padded.encode()))
+        # Ours are a number, a name or a pair; anything deeper is not one of them.
+        return loads(base64.urlsafe_b64decode(padded.encode()), limit=3)
     except (ValueError, binascii.Error, UnicodeDecodeError):
         raise Invalid("cursor: not a cursor this service issued") from None
 

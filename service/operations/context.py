@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import heapq
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -30,15 +29,20 @@ from service.operations.common import allowed, config_of, head_for
 from service.operations.probes import Candidate, ProbeDesk
 from service.operations.served import ServedCache, ServedRuleData, SpaceHeads
 from service.repositories.spaces import SpaceHead
+from service.schemas.common import MAX_STATE_DEPTH
 from service.schemas.context import ContextRead, Probe, ServedRule
+from service.schemas.jsontext import BadJSON, loads, located
 from service.schemas.space import SpaceConfig
 
 
 def parse_state(text: str | None) -> dict[str, Any] | None:
+    """The planner's symbolic state, held to the depth an experience's state may have."""
     if text is None:
         return None
     try:
-        state = json.loads(text)
+        state = loads(text, MAX_STATE_DEPTH)
+    except BadJSON as error:
+        raise Invalid(located("state", error)) from None
     except ValueError:
         raise Invalid("state: not valid JSON") from None
     if not isinstance(state, dict):

@@ -18,8 +18,9 @@ from service.loop.forgetting import carried
 from service.loop.resonance import active_rules, resonance
 from service.loop.rules import Observed, RuleView
 from service.models import Experience, Rule
-from service.operations import consequences
+from service.operations import consequences, keyframes
 from service.operations.common import (
+    allowed,
     config_of,
     content_hash,
     head_for,
@@ -77,9 +78,16 @@ class Recorded:
 Frames = list[list[Checked | None]]
 
 
-def check_keyframes(store: KeyframeStore, items: Sequence[ExperienceCreate]) -> Frames:
+def check_keyframes(
+    store: KeyframeStore,
+    items: Sequence[ExperienceCreate],
+    principal: Principal,
+    space_name: str,
+) -> Frames:
     """Decode every inline keyframe of a request before anything is written: one bad image
-    and the whole request is a 422 with nothing stored. ``None`` marks a URI keyframe."""
+    and the whole request is a 422 with nothing stored. ``None`` marks a URI keyframe.
+    A key that may not write to the space gets its 403 before any image is opened."""
+    allowed(principal, space_name, Permission.EXPERIENCE_WRITE)
     checked: Frames = []
     for index, item in enumerate(items):
         frames = item.observation.keyframes
@@ -161,20 +169,26 @@ def record(
     """
     if len(items) > max_batch:
         raise Invalid(f"experiences: at most {max_batch} in one batch, got {len(items)}")
-    checked = check_keyframes(store, items) if frames is None else frames
-    for attempt in range(ATTEMPTS):
-        with database.unit_of_work(write=False) as session:
-            prepared = _prepare(session, principal, space_name, items, cache, store, checked)
-        if not prepared.rows:
-            return Recorded([_answered(a) for a in prepared.answer], 0)
-        try:
-            with database.unit_of_work(write=True) as session:
-                _write(session, prepared)
-        except IntegrityError:
-            if attempt == ATTEMPTS - 1:
-                raise
-            continue
-        return Recorded([_answered(a) for a in prepared.answer], len(prepared.rows))
+    checked = check_keyframes(store, items, principal, space_name) if frames is None else frames
+    try:
+        for attempt in range(ATTEMPTS):
+            with database.unit_of_work(write=False) as session:
+                prepared = _prepare(session, principal, space_name, items, cache, store, checked)
+            if not prepared.rows:
+                return Recorded([_answered(a) for a in prepared.answer], 0)
+            try:
+                with database.unit_of_work(write=True) as session:
+                    _write(session, prepared)
+                    keyframes.hold(session, store, prepared.space.id, prepared.rows, checked)
+            except IntegrityError:
+                if attempt == ATTEMPTS - 1:
+                    raise
+                continue
+            return Recorded([_answered(a) for a in prepared.answer], len(prepared.rows))
+    except BaseException:
+        # Files saved for rows that were never committed go, unless something else uses them.
+        keyframes.abandon(database, store, space_name, checked)
+        raise
     raise AssertionError("unreachable")
 
 

@@ -6,6 +6,8 @@ from typing import Annotated, Any, Generic, TypeVar
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
+from service.schemas.jsontext import MAX_JSON_DEPTH, checked
+
 T = TypeVar("T")
 
 NAME_PATTERN = r"^[a-z0-9][a-z0-9._-]{0,63}$"
@@ -58,6 +60,12 @@ def bounded(value: dict[str, Any]) -> dict[str, Any]:
     _check_bounded(value, 1, [MAX_STATE_KEYS])
     return value
 
+
+ShallowJSON = Annotated[
+    dict[str, Any],
+    AfterValidator(checked),
+    Field(description=f"A JSON object at most {MAX_JSON_DEPTH} levels deep"),
+]
 
 BoundedJSON = Annotated[
     dict[str, Any],
