@@ -28,8 +28,10 @@ Refutation is the mirror: a hypothesis with at least ``refute_contradictions`` c
 is refuted when its confidence falls to ``refute_confidence``, when the posterior probability
 that q reaches ``promote_accuracy`` falls under ``refute_belief`` (a rule right 60% of the time
 is refuted after about ten observations), or when the factor favours "does not matter" by
-``promote_bayes_factor``. A principle is demoted on the same lines, or as soon as
-``demote_contradictions`` of its last ``demote_window`` observations contradict it.
+``promote_bayes_factor``. A principle is demoted on the same lines, as soon as
+``demote_contradictions`` of its last ``demote_window`` observations contradict it, or once it
+is probably below the bar (the chance that it reaches ``promote_accuracy`` under
+``demote_belief``): promotion needs a good run, keeping the place needs a good record.
 """
 
 from __future__ import annotations
@@ -42,6 +44,10 @@ from typing import Literal
 from scipy.special import betaincc, betaln
 
 from service.loop.attribution import PRIOR, Record
+
+
+# Observations made here before a principle's record (rather than its run) can demote it.
+RECORD_EVIDENCE = 10
 
 
 class Verdict(StrEnum):
@@ -63,6 +69,10 @@ class Thresholds:
     test: Literal["bayes", "wilson"] = "bayes"
     promote_bayes_factor: float = 50.0
     refute_belief: float = 0.05
+    # A principle must stay likely reliable: it is demoted once the chance that it reaches
+    # promote_accuracy falls under this (a rule right 80% of the time, watched for 50
+    # observations, reads 0.17).
+    demote_belief: float = 0.25
     # The old gate: the accuracy's Wilson lower bound at this many standard errors must clear
     # promote_accuracy (0: the raw accuracy, as the paper compares it).
     promote_evidence_z: float = 1.64
@@ -165,6 +175,12 @@ def judge_principle(record: Record, t: Thresholds) -> Verdict:
     if _refuted(record, t):
         return Verdict.DEMOTE
     if record.contradictions_in(t.demote_window) >= t.demote_contradictions:
+        return Verdict.DEMOTE
+    if (
+        t.test == "bayes"
+        and record.hits + record.misses >= RECORD_EVIDENCE
+        and belief_reliable(record, t.promote_accuracy) < t.demote_belief
+    ):
         return Verdict.DEMOTE
     return Verdict.KEEP
 

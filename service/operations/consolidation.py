@@ -47,6 +47,7 @@ def cycle_settings(config: SpaceConfig) -> CycleSettings:
             test=config.promotion_test,
             promote_bayes_factor=config.promote_bayes_factor,
             refute_belief=config.refute_belief,
+            demote_belief=config.demote_belief,
             refute_confidence=config.refute_confidence,
             refute_contradictions=config.refute_contradictions,
             demote_window=config.demote_window,

@@ -84,6 +84,7 @@ class SpaceConfig(Strict):
     )
     promote_bayes_factor: float = Field(default=50.0, ge=1, le=1e6)
     refute_belief: float = Field(default=0.05, ge=0, lt=1)
+    demote_belief: float = Field(default=0.25, ge=0, lt=1)
     reliability_memory: int = Field(
         default=50, ge=2, le=100_000, description="Observations a rule's reliability spans"
     )
@@ -136,6 +137,7 @@ class SpaceConfigPatch(Strict):
     promotion_test: Literal["bayes", "wilson"] | None = None
     promote_bayes_factor: float | None = Field(default=None, ge=1, le=1e6)
     refute_belief: float | None = Field(default=None, ge=0, lt=1)
+    demote_belief: float | None = Field(default=None, ge=0, lt=1)
     reliability_memory: int | None = Field(default=None, ge=2, le=100_000)
     promote_evidence_z: float | None = Field(default=None, ge=0, le=5)
     refute_confidence: float | None = Field(default=None, ge=0, le=1)

@@ -144,3 +144,61 @@ def test_without_forgetting_principles_keep_their_importance(api: Api) -> None:
     api.delete("/v1/spaces/syn")
     _learn(api, episodes=25)
     assert any(p["importance"] < 1.0 for p in served_principles(api, "syn"))
+
+
+def _pouring(seed: int, episode: int) -> list[dict[str, Any]]:
+    """Paper cups fail with hot liquid 98% of the time; every other pour fails 5%."""
+    import random
+
+    rng = random.Random(seed * 1000 + episode)
+    items = []
+    for step in range(6):
+        state = {
+            "liquid": rng.choice(["hot", "cold", "water"]),
+            "cup_material": rng.choice(["paper", "glass", "steel"]),
+            "fill": rng.choice([0.25, 0.5, 0.75]),
+        }
+        risky = state["liquid"] == "hot" and state["cup_material"] == "paper"
+        success = rng.random() >= (0.98 if risky else 0.05)
+        items.append(
+            {
+                "client_id": f"p{episode}-{step}",
+                "episode": str(episode),
+                "step": step,
+                "action": {"type": "pour"},
+                "outcome": {"success": success},
+                "symbolic_state": state,
+            }
+        )
+    return items
+
+
+def test_the_pouring_law_becomes_a_principle_within_a_short_session(api: Api) -> None:
+    from physmem_client.predicates import canonical
+
+    exact = canonical(
+        {
+            "all": [
+                {"key": "liquid", "op": "eq", "value": "hot"},
+                {"key": "cup_material", "op": "eq", "value": "paper"},
+            ]
+        }
+    )
+    learned: dict[int, int] = {}
+    for seed in range(2, 6):
+        space = f"pour{seed}"
+        api.space(space)
+        for episode in range(1, 16):
+            body = {"experiences": _pouring(seed, episode)}
+            assert api.post(f"/v1/spaces/{space}/experiences", json=body).is_success
+            api.post(f"/v1/spaces/{space}/episodes/{episode}/end", json={"success": True})
+            api.post(f"/v1/spaces/{space}/consolidate")
+            principles = served_principles(api, space)
+            if any(canonical(p["when"]) == exact for p in principles):
+                learned[seed] = episode
+                break
+        for rule in principles:
+            assert rule["expect"] == "failure"
+            assert rule["confidence"] > 0.85
+    # Within a short session (the old gate had not promoted it after 60 episodes).
+    assert sorted(learned) == [2, 3, 4, 5], learned

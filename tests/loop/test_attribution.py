@@ -213,3 +213,17 @@ def test_seeded_and_drafted_records() -> None:
     assert draft.confidence == pytest.approx(2.5 / 3, abs=1e-6)
     assert sum(draft.base) == pytest.approx(50)  # scaled to the memory
     assert judge_hypothesis(draft, T) is Verdict.KEEP  # the draft's own look never promotes it
+
+
+def test_a_principle_that_is_probably_below_the_bar_is_demoted() -> None:
+    rng = random.Random(8)
+    record = _clean(5, 0.1)
+    assert judge_principle(record, T) is Verdict.KEEP
+    for n in range(60):
+        record = attribute(record, Round([(10 + n, rng.random() < 0.78)]), window=5)
+        if judge_principle(record, T) is Verdict.DEMOTE:
+            break
+    assert judge_principle(record, T) is Verdict.DEMOTE
+    assert record.confidence < 0.85
+    # A principle someone vouched for is not demoted on its word alone.
+    assert judge_principle(seeded(0.8, observations=20), T) is Verdict.KEEP
