@@ -2455,6 +2455,19 @@ components:
           title: Caused By
           description: client_ids of earlier experiences of this episode (stored, or earlier in the same
             request) whose action this outcome is blamed on
+        undoes:
+          items:
+            type: string
+            maxLength: 200
+            minLength: 1
+            pattern: ^[\x21-\x7e]+$
+            examples:
+            - robot7-ep12-s3
+          type: array
+          maxItems: 50
+          title: Undoes
+          description: 'client_ids of earlier experiences of this episode whose effect this one reverses
+            (taking out what was put in): their eventual outcome is a failure'
         probe_of:
           anyOf:
           - type: string
@@ -2522,12 +2535,18 @@ components:
           type: array
           title: Caused By
           description: ids of the experiences this one is blamed on
+        undoes:
+          items:
+            type: integer
+          type: array
+          title: Undoes
+          description: ids of the experiences whose effect this reverses
         consequences:
           items:
             type: integer
           type: array
           title: Consequences
-          description: ids of the experiences that blame this one
+          description: ids of the experiences that blame this one or reverse it
         eventual_success:
           type: boolean
           title: Eventual Success
@@ -2569,6 +2588,7 @@ components:
       - applied_principles
       - applied_hypotheses
       - caused_by
+      - undoes
       - consequences
       - eventual_success
       - probe_of
@@ -3778,6 +3798,12 @@ components:
           minimum: 0.0
           title: Refute Belief
           default: 0.05
+        demote_belief:
+          type: number
+          exclusiveMaximum: 1.0
+          minimum: 0.0
+          title: Demote Belief
+          default: 0.25
         reliability_memory:
           type: integer
           maximum: 100000.0
@@ -4007,6 +4033,13 @@ components:
             minimum: 0.0
           - type: 'null'
           title: Refute Belief
+        demote_belief:
+          anyOf:
+          - type: number
+            exclusiveMaximum: 1.0
+            minimum: 0.0
+          - type: 'null'
+          title: Demote Belief
         reliability_memory:
           anyOf:
           - type: integer

@@ -1,13 +1,14 @@
 """Which earlier step of an episode a brick step's outcome is blamed on, as the robot that ran
 it would report it (``caused_by``), so the service can judge actions on what came of them.
 
-- An insert of a brick in hand, and putting it down again, are caused by the pick that put it
-  there: what becomes of the brick next is the pick's outcome too. An insert that fails
-  because the brick lies on its side is the planner's slip, not the pick's: the pick is not
-  blamed for that one.
+- An insert of a brick in hand is caused by the pick that took it off the table: what becomes of the
+  brick next is the pick's outcome too. An insert that fails because the brick lies on its
+  side is the planner's slip, not the pick's: the pick is not blamed for that one. Putting the
+  brick down unused undoes the pick (``undoes``).
 - A failure blocked by bricks in the board (an insert, or a lift out of the board) blames the
   inserts that put those bricks there in this episode: they went in too early.
-- Taking a brick out of the board again is caused by the insert that put it in.
+- Taking a brick out of the board again undoes the insert that put it in (``undoes``): that
+  insert's effect did not last, whatever the lift's own outcome.
 """
 
 from __future__ import annotations
@@ -31,22 +32,36 @@ class Blame:
         """The client ids this step's outcome is blamed on (none, most of the time)."""
         found: list[str] = []
         turned = action_type == "insert" and state.get("target_orientation") == "lying"
-        if action_type in ("insert", "putdown") and color in self.picked and not turned:
+        if action_type == "insert" and color in self.picked and not turned:
             found.append(self.picked[color])
-        removal = action_type == "pick" and state.get("target_location") == "board"
-        if removal and success and color in self.inserted:
-            found.append(self.inserted[color])
         if not success:
             for blocker in state.get("target_blocked_by_colors") or ():
                 if blocker in self.inserted:
                     found.append(self.inserted[blocker])
         return list(dict.fromkeys(found))
 
-    def note(self, client_id: str, action_type: str, color: str, success: bool) -> None:
-        """Remember what this step did to its brick."""
+    def undone(
+        self, action_type: str, color: str, state: Mapping[str, Any], success: bool
+    ) -> list[str]:
+        """The client ids whose effect this step reverses: a brick lifted out of the board
+        undoes the insert that put it there, a brick put down unused the pick that took it."""
+        removal = action_type == "pick" and state.get("target_location") == "board"
+        if removal and success and color in self.inserted:
+            return [self.inserted[color]]
+        if action_type == "putdown" and success and color in self.picked:
+            return [self.picked[color]]
+        return []
+
+    def note(
+        self, client_id: str, action_type: str, color: str, success: bool, from_board: bool
+    ) -> None:
+        """Remember what this step did to its brick. Lifting a brick out of the board is done
+        to take it out, not to insert it: what becomes of it next is not that pick's doing."""
         if not success:
             return
-        if action_type == "pick":
+        if action_type == "pick" and from_board:
+            self.picked.pop(color, None)
+        elif action_type == "pick":
             self.picked[color] = client_id
         elif action_type == "insert":
             self.inserted[color] = client_id

@@ -205,7 +205,9 @@ def rule_votes(
     return found
 
 
-def _experience(step: Step, caused_by: Sequence[str] = ()) -> Experience:
+def _experience(
+    step: Step, caused_by: Sequence[str] = (), undoes: Sequence[str] = ()
+) -> Experience:
     return Experience(
         client_id=step.client_id,
         episode=step.episode,
@@ -220,6 +222,7 @@ def _experience(step: Step, caused_by: Sequence[str] = ()) -> Experience:
         applied_principles=[rid for tier, rid in step.applied if tier == "principle"],
         applied_hypotheses=[rid for tier, rid in step.applied if tier == "hypothesis"],
         caused_by=list(caused_by),
+        undoes=list(undoes),
         probe_of=step.probe_of,
     )
 
@@ -244,10 +247,13 @@ class Recorded(Memory):
 
     def observe(self, step: Step) -> None:
         caused_by: list[str] = []
+        undoes: list[str] = []
         if self.links == "reported":
-            caused_by = self._blame.causes(step.action_type, step.color, step.state, step.success)
-        self._blame.note(step.client_id, step.action_type, step.color, step.success)
-        self.buffer.append(_experience(step, caused_by))
+            facts = (step.action_type, step.color, step.state, step.success)
+            caused_by, undoes = self._blame.causes(*facts), self._blame.undone(*facts)
+        from_board = step.state.get("target_location") == "board"
+        self._blame.note(step.client_id, step.action_type, step.color, step.success, from_board)
+        self.buffer.append(_experience(step, caused_by, undoes))
 
     def record(self) -> list[Any]:
         results = self.client.record_many(self.buffer)

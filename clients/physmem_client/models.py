@@ -47,6 +47,8 @@ class Experience(_Request):
     applied_hypotheses: list[str] = Field(default_factory=list)
     # client_ids of earlier experiences of this episode whose action this outcome is blamed on.
     caused_by: list[str] = Field(default_factory=list)
+    # client_ids of earlier experiences of this episode whose effect this one reverses.
+    undoes: list[str] = Field(default_factory=list)
     # The rule whose probe (Context.probes) this experience took.
     probe_of: str | None = None
 
@@ -72,6 +74,7 @@ class StoredExperience(_Response):
     applied_principles: list[str]
     applied_hypotheses: list[str]
     caused_by: list[int] = Field(default_factory=list)
+    undoes: list[int] = Field(default_factory=list)
     consequences: list[int] = Field(default_factory=list)
     eventual_success: bool = True
     probe_of: str | None = None

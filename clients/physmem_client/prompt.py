@@ -60,8 +60,7 @@ def _hypotheses(rules: Sequence[ServedRule], probes: Sequence[Probe] = ()) -> st
         parts.append("No hypotheses under test.")
     if probes:
         lines = [
-            f"{n}. Take {p.action_type} once here, though memory says: {p.statement} "
-            f"({p.reason})."
+            f"{n}. Take {p.action_type} once here, though memory says: {p.statement} ({p.reason})."
             for n, p in enumerate(probes, 1)
         ]
         parts.append("Test once (to check it still holds):\n" + "\n".join(lines))

@@ -65,6 +65,7 @@ def upgrade() -> None:
         sa.Column("cause_id", sa.Integer(), nullable=False),
         sa.Column("effect_id", sa.Integer(), nullable=False),
         sa.Column("inferred", sa.Boolean(), nullable=False),
+        sa.Column("undoes", sa.Boolean(), nullable=False),
         sa.ForeignKeyConstraint(
             ["space_id"],
             ["spaces.id"],

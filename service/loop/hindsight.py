@@ -6,7 +6,10 @@ caused turned out a failure (so blame runs up a chain: a pick whose insert was b
 later failure is blamed too). Links come from the client (``caused_by``: client ids of
 earlier experiences of the same episode, stored or earlier in the same request) or, for a
 failure the client did not explain, from the space's ``hindsight`` option: the latest earlier
-success of the episode that touched an object the failure's state names.
+success of the episode that touched an object the failure's state names. An experience may
+also name earlier ones it reverses (``undoes``: taking a brick out of the board undoes the
+insert that put it in): whatever its own outcome, their effect did not last, so their
+eventual outcome is a failure, and their causes' too.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ class Arriving:
     episode: str
     success: bool
     caused_by: tuple[str, ...] = ()
+    undoes: tuple[str, ...] = ()
     blames: frozenset[str] = frozenset()
     touches: frozenset[str] = frozenset()
 
@@ -58,6 +62,7 @@ Cause = tuple[str, int]
 class Resolved:
     causes: dict[int, list[Cause]] = field(default_factory=dict)  # by request index
     inferred: set[int] = field(default_factory=set)  # request indexes whose links were inferred
+    undone: dict[int, list[Cause]] = field(default_factory=dict)  # what each item reverses
     eventual: dict[int, bool] = field(default_factory=dict)  # by request index
     turned: list[int] = field(default_factory=list)  # stored ids that turn out failures
 
@@ -100,6 +105,12 @@ def resolve(
                 resolved.inferred.add(item.index)
         if causes:
             resolved.causes[item.index] = causes
+        undone = [
+            _cause(item, name, positions, by_client, episode_of, arriving, "undoes")
+            for name in dict.fromkeys(item.undoes)
+        ]
+        if undone:
+            resolved.undone[item.index] = undone
     _eventual(arriving, before, stored_links, resolved)
     return resolved
 
@@ -111,8 +122,9 @@ def _cause(
     by_client: Mapping[str, Before],
     episode_of: Mapping[int, str],
     arriving: Sequence[Arriving],
+    field_name: str = "caused_by",
 ) -> Cause:
-    where = f"caused_by: {name!r}"
+    where = f"{field_name}: {name!r}"
     at = positions.get(name)
     if at is not None:
         if episode_of[at] != item.episode:
@@ -142,7 +154,8 @@ def _reaches(
         if at in seen:
             continue
         seen.add(at)
-        todo.extend(positions[n] for n in arriving[at].caused_by if n in positions)
+        named = (*arriving[at].caused_by, *arriving[at].undoes)
+        todo.extend(positions[n] for n in named if n in positions)
     return False
 
 
@@ -183,9 +196,11 @@ def _eventual(
     turned: list[int] = []
     blamed: set[int] = set()  # request items whose causes have been blamed already
     for item in arriving:
-        if item.success:
-            continue
-        todo: list[Cause] = list(resolved.causes.get(item.index, ()))
+        # A failure blames its causes; any outcome that reverses an earlier one (a brick taken
+        # out again) blames that one: its effect did not last.
+        todo: list[Cause] = list(resolved.undone.get(item.index, ()))
+        if not item.success:
+            todo += resolved.causes.get(item.index, ())
         while todo:
             kind, key = todo.pop()
             if kind == "new":

@@ -45,7 +45,6 @@ from scipy.special import betaincc, betaln
 
 from service.loop.attribution import PRIOR, Record
 
-
 # Observations made here before a principle's record (rather than its run) can demote it.
 RECORD_EVIDENCE = 10
 

@@ -60,7 +60,7 @@ class Experience(Base):
 class Consequence(Base):
     """A link from an experience to an earlier one of the same episode whose action its
     outcome is blamed on: reported by the client (``caused_by``) or inferred by the service
-    (the space's ``hindsight`` option)."""
+    (the space's ``hindsight`` option); or one whose effect it reverses (``undoes``)."""
 
     __tablename__ = "consequences"
     __table_args__ = (
@@ -73,3 +73,5 @@ class Consequence(Base):
     cause_id: Mapped[int] = mapped_column(ForeignKey("experiences.id", ondelete="CASCADE"))
     effect_id: Mapped[int] = mapped_column(ForeignKey("experiences.id", ondelete="CASCADE"))
     inferred: Mapped[bool] = mapped_column(Boolean, default=False)
+    # The effect reverses the cause (``undoes``) rather than being blamed on it.
+    undoes: Mapped[bool] = mapped_column(Boolean, default=False)

@@ -24,6 +24,7 @@ class LinkPlan:
 
     eventual: dict[int, bool] = field(default_factory=dict)  # request index -> outcome
     causes: dict[int, list[Cause]] = field(default_factory=dict)
+    undone: dict[int, list[Cause]] = field(default_factory=dict)
     inferred: set[int] = field(default_factory=set)
     turned: list[EpisodeRow] = field(default_factory=list)
 
@@ -33,7 +34,7 @@ class LinkPlan:
 
 def needed(items: Sequence[ExperienceCreate], config: SpaceConfig) -> bool:
     """Whether a request has links to resolve at all (most have none: no query is made)."""
-    if any(item.caused_by for item in items):
+    if any(item.caused_by or item.undoes for item in items):
         return True
     return config.hindsight is not None and any(not item.outcome.success for item in items)
 
@@ -74,6 +75,7 @@ def plan(
     return LinkPlan(
         eventual=resolved.eventual,
         causes=resolved.causes,
+        undone=resolved.undone,
         inferred=resolved.inferred,
         turned=[row for row in rows if row.id in turned],
     )
@@ -92,6 +94,7 @@ def _arriving(index: int, item: ExperienceCreate, config: SpaceConfig) -> Arrivi
         episode=item.episode,
         success=item.outcome.success,
         caused_by=tuple(item.caused_by),
+        undoes=tuple(item.undoes),
         blames=blames,
         touches=touches,
     )
@@ -126,17 +129,19 @@ def write(
     stored experiences the request turned into failures."""
     repository = ConsequenceRepository(session)
     links: list[dict[str, Any]] = []
-    for index, causes in plan.causes.items():
-        effect = rows[index].id
-        for kind, key in causes:
-            cause = rows[key].id if kind == "new" else key
-            links.append(
-                {
-                    "space_id": space_id,
-                    "cause_id": cause,
-                    "effect_id": effect,
-                    "inferred": index in plan.inferred,
-                }
-            )
+    for undoes, found in ((False, plan.causes), (True, plan.undone)):
+        for index, causes in found.items():
+            effect = rows[index].id
+            for kind, key in causes:
+                cause = rows[key].id if kind == "new" else key
+                links.append(
+                    {
+                        "space_id": space_id,
+                        "cause_id": cause,
+                        "effect_id": effect,
+                        "inferred": not undoes and index in plan.inferred,
+                        "undoes": undoes,
+                    }
+                )
     repository.add_all(links)
     repository.turned_out(changes)

@@ -8,7 +8,7 @@ from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.errors import NotFound
-from service.models import Experience
+from service.models import Consequence, Experience
 from service.operations.common import encode_cursor, int_cursor, space_for
 from service.repositories.consequences import ConsequenceRepository
 from service.repositories.experiences import ExperienceFilter, ExperienceRepository
@@ -18,7 +18,10 @@ from service.storage.keyframes import KeyframeStore
 
 
 def read(
-    row: Experience, caused_by: Sequence[int] = (), consequences: Sequence[int] = ()
+    row: Experience,
+    caused_by: Sequence[int] = (),
+    consequences: Sequence[int] = (),
+    undoes: Sequence[int] = (),
 ) -> ExperienceRead:
     return ExperienceRead(
         id=row.id,
@@ -33,6 +36,7 @@ def read(
         applied_principles=list(row.applied.get("principles", [])),
         applied_hypotheses=list(row.applied.get("hypotheses", [])),
         caused_by=sorted(caused_by),
+        undoes=sorted(undoes),
         consequences=sorted(consequences),
         eventual_success=row.eventual_success,
         probe_of=row.probe_of,
@@ -59,13 +63,16 @@ def page(
     links = ConsequenceRepository(session)
     ids = [r.id for r in rows]
     causes: dict[int, list[int]] = {}
+    undone: dict[int, list[int]] = {}
     effects: dict[int, list[int]] = {}
-    for effect, cause in links.causes_of(ids):
-        causes.setdefault(effect, []).append(cause)
-    for effect, cause in links.consequences_of(ids):
+    for effect, cause, undoes in links.links_of(Consequence.effect_id, ids):
+        (undone if undoes else causes).setdefault(effect, []).append(cause)
+    for effect, cause, _ in links.links_of(Consequence.cause_id, ids):
         effects.setdefault(cause, []).append(effect)
     return Page[ExperienceRead](
-        items=[read(r, causes.get(r.id, ()), effects.get(r.id, ())) for r in rows],
+        items=[
+            read(r, causes.get(r.id, ()), effects.get(r.id, ()), undone.get(r.id, ())) for r in rows
+        ],
         next_cursor=encode_cursor(rows[-1].id) if more else None,
     )
 

@@ -67,23 +67,20 @@ class ConsequenceRepository:
         ]
 
     def causes_of(self, effect_ids: Collection[int]) -> list[tuple[int, int]]:
-        """(effect, cause) pairs for these effects."""
-        return self._pairs(Consequence.effect_id, effect_ids)
+        """(effect, cause) pairs for these effects, undo links included."""
+        return [(e, c) for e, c, _ in self.links_of(Consequence.effect_id, effect_ids)]
 
-    def consequences_of(self, cause_ids: Collection[int]) -> list[tuple[int, int]]:
-        """(effect, cause) pairs for these causes."""
-        return self._pairs(Consequence.cause_id, cause_ids)
-
-    def _pairs(self, column: Any, ids: Collection[int]) -> list[tuple[int, int]]:
-        found: list[tuple[int, int]] = []
+    def links_of(self, column: Any, ids: Collection[int]) -> list[tuple[int, int, bool]]:
+        """(effect, cause, undoes) for the links whose ``column`` is one of ``ids``."""
+        found: list[tuple[int, int, bool]] = []
         chunk = sorted(ids)
         for start in range(0, len(chunk), 500):
             rows = self.session.execute(
-                select(Consequence.effect_id, Consequence.cause_id).where(
+                select(Consequence.effect_id, Consequence.cause_id, Consequence.undoes).where(
                     column.in_(chunk[start : start + 500])
                 )
             )
-            found.extend((int(effect), int(cause)) for effect, cause in rows)
+            found.extend((int(effect), int(cause), bool(undo)) for effect, cause, undo in rows)
         return found
 
     def add_all(self, rows: Sequence[dict[str, Any]]) -> None:

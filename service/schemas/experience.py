@@ -104,6 +104,12 @@ class ExperienceCreate(Strict):
         description="client_ids of earlier experiences of this episode (stored, or earlier in "
         "the same request) whose action this outcome is blamed on",
     )
+    undoes: list[ClientId] = Field(
+        default_factory=list,
+        max_length=50,
+        description="client_ids of earlier experiences of this episode whose effect this one "
+        "reverses (taking out what was put in): their eventual outcome is a failure",
+    )
     probe_of: str | None = Field(
         default=None,
         min_length=1,
@@ -151,7 +157,10 @@ class ExperienceRead(BaseModel):
     applied_principles: list[str]
     applied_hypotheses: list[str]
     caused_by: list[int] = Field(description="ids of the experiences this one is blamed on")
-    consequences: list[int] = Field(description="ids of the experiences that blame this one")
+    undoes: list[int] = Field(description="ids of the experiences whose effect this reverses")
+    consequences: list[int] = Field(
+        description="ids of the experiences that blame this one or reverse it"
+    )
     eventual_success: bool = Field(
         description="False once it, or an experience it caused (down a chain), failed"
     )

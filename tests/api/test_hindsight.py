@@ -148,3 +148,17 @@ def test_a_retry_with_links_is_a_replay(api: Api) -> None:
     again = api.post("/v1/spaces/lab/experiences", json=body)
     assert again.status_code == 200
     assert api.get("/v1/spaces/lab/stats").json()["tiers"]["consequences"] == 1
+
+
+def test_taking_a_brick_out_again_undoes_its_insert(api: Api) -> None:
+    api.space()
+    insert = experience(0, success=True)
+    removal = experience(1, action="pick", success=True, undoes=[insert["client_id"]])
+    body = {"experiences": [insert, removal]}
+    assert api.post("/v1/spaces/lab/experiences", json=body).status_code == 201
+    stored = _stored(api)
+    first, second = stored[insert["client_id"]], stored[removal["client_id"]]
+    assert second["undoes"] == [first["id"]]
+    assert second["caused_by"] == []
+    assert first["consequences"] == [second["id"]]
+    assert (first["eventual_success"], second["eventual_success"]) == (False, True)

@@ -77,3 +77,15 @@ def test_names() -> None:
     assert names("red") == {"red"}
     assert names(["red", 3, "blue"]) == {"red", "blue"}
     assert names(None) == frozenset()
+
+
+def test_what_is_undone_fails_eventually_whatever_the_undoing_outcome() -> None:
+    before = [Before(1, "pick", "e", True, True), Before(2, "insert", "e", True, True)]
+    removal = Arriving(0, "out", "e", True, undoes=("insert",))
+    resolved = resolve([removal], before, stored_links=[(2, 1)], infer=False)
+    assert resolved.undone == {0: [("stored", 2)]}
+    assert resolved.causes == {}
+    assert resolved.turned == [1, 2]  # the insert, and the pick that led to it
+    assert resolved.eventual == {0: True}
+    with pytest.raises(LinkError, match="undoes: 'nope'"):
+        resolve([Arriving(0, "x", "e", True, undoes=("nope",))], before, [], infer=False)

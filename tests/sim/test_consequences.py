@@ -8,22 +8,36 @@ from sim_harness.consequences import Blame
 def test_a_blocked_insert_blames_the_insert_in_the_way_and_its_pick() -> None:
     blame = Blame()
     assert blame.causes("pick", "green", {"target_location": "table"}, True) == []
-    blame.note("s0", "pick", "green", True)
+    blame.note("s0", "pick", "green", True, False)
     assert blame.causes("insert", "green", {"target_orientation": "upright"}, True) == ["s0"]
-    blame.note("s1", "insert", "green", True)
-    blame.note("s2", "pick", "red", True)
+    blame.note("s1", "insert", "green", True, False)
+    blame.note("s2", "pick", "red", True, False)
     state = {"target_blocked_by_colors": ["green"], "target_orientation": "upright"}
     assert blame.causes("insert", "red", state, False) == ["s2", "s1"]
-    # Lifting green out again is caused by the insert that put it in.
+    # Lifting green out again undoes the insert that put it in.
     board = {"target_location": "board", "target_blocked_by_colors": []}
-    assert blame.causes("pick", "green", board, True) == ["s1"]
+    assert blame.causes("pick", "green", board, True) == []
+    assert blame.undone("pick", "green", board, True) == ["s1"]
+    assert blame.undone("pick", "green", board, False) == []
 
 
 def test_a_lying_insert_does_not_blame_the_pick() -> None:
     blame = Blame()
-    blame.note("s0", "pick", "blue", True)
+    blame.note("s0", "pick", "blue", True, False)
     lying = {"target_orientation": "lying", "target_blocked_by_colors": []}
     assert blame.causes("insert", "blue", lying, False) == []
-    assert blame.causes("putdown", "blue", {}, True) == ["s0"]
-    blame.note("s1", "putdown", "blue", True)
+    assert blame.causes("putdown", "blue", {}, True) == []
+    assert blame.undone("putdown", "blue", {}, True) == ["s0"]
+    blame.note("s1", "putdown", "blue", True, False)
     assert blame.causes("insert", "blue", {"target_orientation": "upright"}, False) == []
+
+
+def test_a_brick_taken_out_and_put_down_does_not_undo_anything_more() -> None:
+    blame = Blame()
+    blame.note("s0", "pick", "green", True, False)
+    blame.note("s1", "insert", "green", True, False)
+    board = {"target_location": "board"}
+    assert blame.undone("pick", "green", board, True) == ["s1"]
+    blame.note("s2", "pick", "green", True, True)
+    # Putting it down is what the removal was for.
+    assert blame.undone("putdown", "green", {}, True) == []
