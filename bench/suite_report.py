@@ -21,6 +21,15 @@ def _share(part: int, whole: int) -> float | None:
     return round(part / whole, 4) if whole else None
 
 
+BANDS = ((0.0, 0.5), (0.5, 0.7), (0.7, 0.8), (0.8, 0.85))
+
+
+def _bands(reliabilities: Sequence[float]) -> dict[str, int]:
+    return {
+        f"{low:g}-{high:g}": sum(1 for r in reliabilities if low <= r < high) for low, high in BANDS
+    }
+
+
 def figures(results: Sequence[Result], window: int) -> dict[str, Any]:
     """One group's figures; a dense law counts as learned when it was within ``window``
     episodes, a sparse one when it was within its run."""
@@ -56,6 +65,14 @@ def figures(results: Sequence[Result], window: int) -> dict[str, Any]:
         "held_at_end_share": _share(sum(1 for _, law in laws if law["held_at_end"]), len(laws)),
         "false_per_100_tasks_ever": _share(100 * sum(len(r["false_ever"]) for r in results), tasks),
         "false_per_100_tasks_end": _share(100 * sum(len(r["false_end"]) for r in results), tasks),
+        # How wrong the false ones are: a rule right 84% of the time is false by the 85% line,
+        # one right 40% of the time misleads.
+        "false_ever_by_reliability": _bands(
+            [f["reliability"] for r in results for f in r["false_ever"]]
+        ),
+        "false_end_by_reliability": _bands(
+            [f["reliability"] for r in results for f in r["false_end"]]
+        ),
         "confidence_error_principles": _mean(principle_errors),
         "principles_at_end": len(principle_errors),
         "confidence_error_hypotheses": _mean(hypothesis_errors),
