@@ -14,6 +14,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from physmem_client.predicates import compile_predicate
 from physmem_client.prompt import compose
 
 from sim_harness.bricks.env import ACTION_MENU, PLANNER_TASK, BrickInsertionEnv
@@ -56,6 +57,8 @@ class EpisodeResult:
     stale_served: int
     failures: dict[str, int] = field(default_factory=dict)
     probes: int = 0  # decisions that took a probe memory offered
+    # After a drift: inserts whose outcome contradicted a principle the drift made stale.
+    stale_contradictions: int = 0
 
 
 def failure_kind(state: dict[str, Any], fail_tag: str | None) -> str:
@@ -115,7 +118,7 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
     env = BrickInsertionEnv(cell.difficulty, cell.executor)
     results: list[EpisodeResult] = []
     # The principles served to decisions before the drift that the drift makes false.
-    snapshot: set[str] = set()
+    snapshot: dict[str, Served] = {}
     started = time.perf_counter()
     learned: list[dict[str, Any]] = []
     try:
@@ -124,7 +127,7 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
             result, served = _episode(cell, index, env, memory, planner, drifted, snapshot)
             results.append(result)
             if not drifted:
-                snapshot |= {rule.rule_id for rule in served if stale(rule)}
+                snapshot.update((rule.rule_id, rule) for rule in served if stale(rule))
             progress(1)
         learned = memory.learned()
     finally:
@@ -149,7 +152,7 @@ def _episode(
     memory: Memory,
     planner: Any,
     drifted: bool,
-    snapshot: set[str],
+    snapshot: dict[str, Served],
 ) -> tuple[EpisodeResult, list[Served]]:
     """One episode, and the rules served to its decisions."""
     label = f"{cell.condition}-{index}"
@@ -166,6 +169,12 @@ def _episode(
     success = False
     failures: dict[str, int] = {}
     probes = 0
+    contradictions = 0
+    stale_tests = (
+        [(compile_predicate(rule.when), rule.expect) for rule in snapshot.values()]
+        if drifted
+        else []
+    )
     while True:
         candidates = info["candidates"]
         applied: tuple[tuple[str, str], ...] = ()
@@ -186,6 +195,13 @@ def _episode(
         observation, _, terminated, truncated, info = env.step(text)
         worked = info["error_code"] == 0 and info["progress"]
         history.append((info["action"], worked))
+        acted = info["symbolic_state"]
+        if acted.get("action_type") == "insert":
+            contradictions += sum(
+                1
+                for holds, expect in stale_tests
+                if holds(acted) and worked == (expect == "failure")
+            )
         if not worked:
             cause = failure_kind(info["symbolic_state"], info["fail_tag"])
             failures[cause] = failures.get(cause, 0) + 1
@@ -222,6 +238,7 @@ def _episode(
         stale_served=sum(1 for rule in served if rule.rule_id in snapshot) if drifted else 0,
         failures=failures,
         probes=probes,
+        stale_contradictions=contradictions,
     )
     return result, served
 
@@ -238,6 +255,7 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
     unserved: int | None = reached[-1] + 1 if reached else 0
     if reached and reached[-1] >= len(after) - window:
         unserved = None
+    until = len(after) if unserved is None else unserved
     recovered = None
     for start in range(len(after) - window + 1):
         if statistics.fmean(r.success for r in after[start : start + window]) >= level - 0.1:
@@ -249,6 +267,14 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
         "stale_principles_at_drift": stale_count,
         "episodes_reached_by_a_stale_principle": len(reached),
         "episodes_until_stale_unserved": unserved,
+        # What it took: the observations that contradicted a stale principle until then.
+        "contradictions_until_stale_unserved": sum(r.stale_contradictions for r in after[:until]),
+        "probe_share_before": round(
+            sum(r.probes for r in results[:drift_at])
+            / max(1, sum(r.steps for r in results[:drift_at])),
+            4,
+        ),
+        "success_after": round(statistics.fmean(r.success for r in after), 3) if after else None,
         "episodes_until_recovered": recovered,
     }
 
