@@ -172,9 +172,35 @@ def merge(runs: Sequence[Sequence[dict[str, Any]]]) -> list[dict[str, Any]]:
                     for k in sorted({k for r in group for k in r["failures"]})
                 },
                 "curve": curve,
+                **_merged_extras(group),
             }
         )
     return merged
+
+
+def _merged_extras(group: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """What some cells carry besides success: the share of decisions spent on probes, the
+    drift report (each seed's, and their mean), the principles learned (by seed)."""
+    extras: dict[str, Any] = {}
+    shares = [r["probe_share"] for r in group if "probe_share" in r]
+    if shares:
+        extras["probe_share"] = round(statistics.fmean(shares), 4)
+    drifts = [r["drift"] for r in group if r.get("drift")]
+    if drifts:
+        mean: dict[str, Any] = {}
+        for key in drifts[0]:
+            values = [d.get(key) for d in drifts]
+            numbers = [v for v in values if isinstance(v, int | float)]
+            if len(numbers) == len(values):
+                mean[key] = round(statistics.fmean(numbers), 3)
+            else:  # a seed where it never happened within the run
+                mean[key] = None
+        extras["drift"] = mean
+        extras["drift_by_seed"] = drifts
+    learned = [r["learned"] for r in group if r.get("learned")]
+    if learned:
+        extras["learned_by_seed"] = learned
+    return extras
 
 
 def _moving(values: Sequence[float], window: int) -> list[float]:
