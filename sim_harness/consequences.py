@@ -1,14 +1,17 @@
 """Which earlier step of an episode a brick step's outcome is blamed on, as the robot that ran
 it would report it (``caused_by``), so the service can judge actions on what came of them.
 
-- An insert of a brick in hand is caused by the pick that took it off the table: what becomes of the
-  brick next is the pick's outcome too. An insert that fails because the brick lies on its
-  side is the planner's slip, not the pick's: the pick is not blamed for that one. Putting the
-  brick down unused undoes the pick (``undoes``).
+- An insert of a brick in hand is caused by the pick that took it off the table: what becomes
+  of the brick next is the pick's outcome too. An insert that fails because the brick lies on
+  its side is the planner's slip, not the pick's: the pick is not blamed for that one. Putting
+  the brick down unused undoes the pick (``undoes``).
 - A failure blocked by bricks in the board (an insert, or a lift out of the board) blames the
   inserts that put those bricks there in this episode: they went in too early.
-- Taking a brick out of the board again undoes the insert that put it in (``undoes``): that
-  insert's effect did not last, whatever the lift's own outcome.
+
+Taking a brick out of the board again is not reported as undoing its insert: the planner
+also takes out bricks that were in the right place, and it is the lift, not the insert, that
+was wrong then. When the brick was in the way of another, the failure that names it has
+blamed the insert already.
 """
 
 from __future__ import annotations
@@ -43,11 +46,8 @@ class Blame:
     def undone(
         self, action_type: str, color: str, state: Mapping[str, Any], success: bool
     ) -> list[str]:
-        """The client ids whose effect this step reverses: a brick lifted out of the board
-        undoes the insert that put it there, a brick put down unused the pick that took it."""
-        removal = action_type == "pick" and state.get("target_location") == "board"
-        if removal and success and color in self.inserted:
-            return [self.inserted[color]]
+        """The client ids whose effect this step reverses: a brick put down unused undoes
+        the pick that took it off the table."""
         if action_type == "putdown" and success and color in self.picked:
             return [self.picked[color]]
         return []

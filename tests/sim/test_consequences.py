@@ -14,11 +14,10 @@ def test_a_blocked_insert_blames_the_insert_in_the_way_and_its_pick() -> None:
     blame.note("s2", "pick", "red", True, False)
     state = {"target_blocked_by_colors": ["green"], "target_orientation": "upright"}
     assert blame.causes("insert", "red", state, False) == ["s2", "s1"]
-    # Lifting green out again undoes the insert that put it in.
+    # Lifting green out again is the lift's doing, not the insert's.
     board = {"target_location": "board", "target_blocked_by_colors": []}
     assert blame.causes("pick", "green", board, True) == []
-    assert blame.undone("pick", "green", board, True) == ["s1"]
-    assert blame.undone("pick", "green", board, False) == []
+    assert blame.undone("pick", "green", board, True) == []
 
 
 def test_a_lying_insert_does_not_blame_the_pick() -> None:
@@ -36,8 +35,6 @@ def test_a_brick_taken_out_and_put_down_does_not_undo_anything_more() -> None:
     blame = Blame()
     blame.note("s0", "pick", "green", True, False)
     blame.note("s1", "insert", "green", True, False)
-    board = {"target_location": "board"}
-    assert blame.undone("pick", "green", board, True) == ["s1"]
     blame.note("s2", "pick", "green", True, True)
     # Putting it down is what the removal was for.
     assert blame.undone("putdown", "green", {}, True) == []
