@@ -26,10 +26,9 @@ from service.loop.rules import fingerprint, statement_key
 from service.reflection import wording
 from service.reflection.base import Brief, Case, Draft, Usage
 from service.reflection.candidates import Candidate, Scorer, conditions_for, features, tail
+from service.reflection.restatement import Known, as_known, overreaches, restates, within
 
 PAIR_POOL = 10
-# A rule widened beyond one already chosen must be right in this many of the cases it adds.
-WIDENING_SUPPORT = 2
 COVERING_ROUNDS = 3
 # How likely a draft's purity must be to reach the one promotion asks for.
 PLAUSIBLE = 0.2
@@ -55,33 +54,11 @@ _SPECIFICITY = {
 }
 
 
-class _Taken:
-    """A condition already chosen or served, for the restatement tests: the cases it matches,
-    whether it predicts failure, and how often it is wrong there (``slip``, smoothed by half
-    a case each way, so a rule right 3 times in 3 is not taken to be never wrong)."""
-
-    __slots__ = ("failing", "matched", "slip")
-
-    def __init__(self, matched: int, failing: bool, n: int, wrong: int) -> None:
-        self.matched, self.failing = matched, failing
-        self.slip = (wrong + 0.5) / (n + 1)
-
-
 def _plausibly_pure(right: int, n: int, purity: float) -> bool:
     """Whether a condition right ``right`` times in ``n`` may well be right at least ``purity``
     of the time: a draft only has to be plausible (90% laws seen 4 times in 5 are drafted),
     verification decides; one clearly below it (72 in 100) is not drafted."""
     return n > 0 and float(betaincc(right + 0.5, n - right + 0.5, purity)) >= PLAUSIBLE
-
-
-def _within(narrow: Candidate, wide: Candidate) -> bool:
-    return narrow.failing == wide.failing and narrow.matched & wide.matched == narrow.matched
-
-
-def _as_taken(candidate: Candidate) -> _Taken:
-    n = candidate.n
-    right = candidate.failed if candidate.failing else n - candidate.failed
-    return _Taken(candidate.matched, candidate.failing, n, n - right)
 
 
 class InductionDrafter:
@@ -94,7 +71,7 @@ class InductionDrafter:
         self.usage = Usage()
         self._scorer = Scorer()
         self._populations: dict[tuple[int, str], tuple[Sequence[Case], list[Case]]] = {}
-        self._taken: dict[tuple[int, str], list[_Taken]] = {}
+        self._taken: dict[tuple[int, str], list[Known]] = {}
 
     def _population(self, everyone: Sequence[Case], action: str) -> list[Case]:
         key = (id(everyone), action)
@@ -157,12 +134,12 @@ class InductionDrafter:
         news = total_failed >= NEWS * total
         for round_ in range(1 + COVERING_ROUNDS):
             found = self._found(tried, uncovered, failures, news, brief, member_ids)
-            known = [*taken, *map(_as_taken, chosen)]
+            known = [*taken, *map(as_known, chosen)]
             fresh = self._select(found, known, population, brief.min_purity)
             if round_ and not fresh:
                 break
-            chosen = [c for c in chosen if not any(_within(f, c) for f in fresh)] + fresh
-            explained += map(_as_taken, fresh)
+            chosen = [c for c in chosen if not any(within(f, c) for f in fresh)] + fresh
+            explained += map(as_known, fresh)
             for other in explained:
                 uncovered[other.failing] &= ~other.matched
         chosen = sorted(chosen, key=self._generality)[: brief.limit]
@@ -176,7 +153,7 @@ class InductionDrafter:
                     rest &= ~other.matched
             base = (rest.bit_count(), (rest & failures).bit_count())
             drafts.append(self._write(action, candidate, total, total_failed, base))
-        taken.extend(map(_as_taken, chosen))
+        taken.extend(map(as_known, chosen))
         return drafts
 
     def _found(
@@ -212,7 +189,7 @@ class InductionDrafter:
     def _select(
         self,
         found: list[Candidate],
-        taken: Sequence[_Taken],
+        taken: Sequence[Known],
         population: Sequence[Case],
         purity: float,
     ) -> list[Candidate]:
@@ -236,22 +213,22 @@ class InductionDrafter:
         self,
         candidate: Candidate,
         general: Candidate,
-        taken: Sequence[_Taken],
+        taken: Sequence[Known],
         population: Sequence[Case],
     ) -> bool:
         return (
             candidate is not general
-            and _within(candidate, general)
+            and within(candidate, general)
             and self._new(candidate, taken, population)
-            and not self._restates(candidate, _as_taken(general), population)
+            and not restates(candidate, as_known(general), self._scorer.failures(population))
         )
 
     def _new(
-        self, candidate: Candidate, taken: Sequence[_Taken], population: Sequence[Case]
+        self, candidate: Candidate, taken: Sequence[Known], population: Sequence[Case]
     ) -> bool:
+        failures = self._scorer.failures(population)
         return not any(
-            self._restates(candidate, other, population)
-            or self._overreaches(candidate, other, population)
+            restates(candidate, other, failures) or overreaches(candidate, other, failures)
             for other in taken
         )
 
@@ -291,7 +268,7 @@ class InductionDrafter:
             for left, right in pairs
         ]
 
-    def _taken_for(self, population: Sequence[Case], action: str, brief: Brief) -> list[_Taken]:
+    def _taken_for(self, population: Sequence[Case], action: str, brief: Brief) -> list[Known]:
         """What this cycle chose so far for this action, seeded with the served rules."""
         key = (id(population), action)
         taken = self._taken.get(key)
@@ -308,42 +285,9 @@ class InductionDrafter:
                     continue
                 failed = (matched & failures).bit_count()
                 failing = rule.expect == "failure"
-                taken.append(_Taken(matched, failing, n, n - failed if failing else failed))
+                taken.append(Known(matched, failing, n, n - failed if failing else failed))
             self._taken[key] = taken
         return taken
-
-    def _restates(self, candidate: Candidate, other: _Taken, population: Sequence[Case]) -> bool:
-        """Whether ``candidate`` says nothing ``other`` does not: it predicts the same outcome
-        on a subset of its cases, and the cases it leaves out are no worse than the rest."""
-        if candidate.failing != other.failing:
-            return False
-        if candidate.matched & other.matched != candidate.matched:
-            return False
-        left_out = other.matched & ~candidate.matched
-        n = left_out.bit_count()
-        if n == 0:
-            return True
-        failed = (left_out & self._scorer.failures(population)).bit_count()
-        against = n - failed if candidate.failing else failed
-        # Under "the narrow rule adds nothing" the left-out cases hold the other rule's
-        # counter-examples at its own rate; far more of them there makes it a refinement.
-        return against == 0 or tail(against, n, other.slip) >= ALPHA
-
-    def _overreaches(self, candidate: Candidate, other: _Taken, population: Sequence[Case]) -> bool:
-        """Whether ``candidate`` widens ``other`` to cases where its prediction holds
-        significantly less often, or to cases where nothing has shown it to hold yet: an
-        over-general restatement of a rule already chosen."""
-        if candidate.failing != other.failing:
-            return False
-        if candidate.matched & other.matched != other.matched or candidate.matched == other.matched:
-            return False
-        extra = candidate.matched & ~other.matched
-        n = extra.bit_count()
-        failed = (extra & self._scorer.failures(population)).bit_count()
-        against = n - failed if candidate.failing else failed
-        if n - against < WIDENING_SUPPORT:
-            return True  # nothing yet shows the widening holds: it adds only a guess
-        return against > 0 and tail(against, n, other.slip) < ALPHA
 
     @staticmethod
     def _accepts(
