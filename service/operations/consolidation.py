@@ -108,8 +108,24 @@ def _decide(snapshot: Snapshot, drafter: Drafter) -> _Reading:
     )
 
 
+def _served_fields(rule: Rule) -> tuple[object, ...]:
+    """What a served snapshot holds of a rule that judgement may change."""
+    return (
+        rule.tier,
+        rule.status,
+        rule.confidence,
+        rule.support,
+        rule.contradict,
+        tuple(rule.recent),
+        rule.tried_episode,
+        rule.reinforced_episode,
+    )
+
+
 def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
-    counts = {"promoted": 0, "refuted": 0, "demoted": 0, "folded": 0, "skipped": 0}
+    """Writes the verdicts; ``counts["served"]`` says how many rules changed in a way a
+    served snapshot shows (the rest keep every replica's snapshot of the space current)."""
+    counts = {"promoted": 0, "refuted": 0, "demoted": 0, "folded": 0, "skipped": 0, "served": 0}
     snapshot = reading.snapshot
     experiences = ExperienceRepository(session)
     rules = RuleRepository(session).locked([j.id for j in reading.judged])
@@ -121,6 +137,7 @@ def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
             continue
         before = snapshot_of(rule) if judged.verdict is not Verdict.KEEP else None
         seen = (rule.confidence, rule.support, rule.contradict)
+        served = _served_fields(rule)
         keep_record(rule, judged.record)
         rule.attributed_through = judged.attributed_through
         if judged.tried_episode is not None:
@@ -140,6 +157,8 @@ def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
             # Every change a client can see changes the rule's ETag.
             rule.version += 1
             rule.updated_at = now
+        if _served_fields(rule) != served:
+            counts["served"] += 1
         if before is not None:
             session.flush()
             record_change(session, rule, _CHANGE[judged.verdict], None, before, now)
@@ -250,7 +269,7 @@ def run_cycle(
             ExperienceRepository(session).store_embeddings(reading.new_vectors)
         if snapshot.rejudged:
             ExperienceRepository(session).rejudged(snapshot.space_id, snapshot.rejudged)
-        if reading.judged or drafted:
+        if counts.pop("served") or drafted:
             SpaceRepository(session).touch_rules(space.id)
         collected = 0
         if snapshot.config.forgetting:

@@ -250,7 +250,7 @@ def _answer(
     if config.probes and config.verification:
         probes = desk.offer(
             space.id,
-            space.rules_revision,
+            (space.rules_revision, space.consolidated_through),
             clock,
             config.probe_share,
             config.probe_after_episodes,

@@ -1,9 +1,10 @@
 """Which probe, if any, a context read carries (service.loop.probes says when one is due).
 
 This replica keeps, per space, the budget of its last reads and which principles it has
-offered since the space's rules last changed: one offer per principle per rules revision, so
-a probe is not repeated before a cycle has judged its outcome (a contradicting probe is then
-due again at once; a confirming one goes quiet). Replicas keep their own books.
+offered since the space's rules last changed or a cycle last judged new experiences: one
+offer per principle in between, so a probe is not repeated before a cycle has judged its
+outcome (a contradicting probe is then due again at once; a confirming one goes quiet).
+Replicas keep their own books.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from service.schemas.context import Probe
 @dataclass
 class _Book:
     budget: Budget
-    revision: int = -1
+    generation: tuple[int, int] = (-1, -1)
     offered: set[str] = field(default_factory=set)
 
 
@@ -44,13 +45,14 @@ class ProbeDesk:
     def offer(
         self,
         space_id: int,
-        revision: int,
+        generation: tuple[int, int],
         clock: int,
         share: float,
         after_episodes: int,
         candidates: Iterable[Candidate],
     ) -> list[Probe]:
-        """At most one probe for this read; the read counts toward the budget either way."""
+        """At most one probe for this read; the read counts toward the budget either way.
+        ``generation``: the space's (rules revision, consolidation watermark)."""
         with self._lock:
             book = self._books.get(space_id)
             if book is None or book.budget.quota != Budget(share).quota:
@@ -59,8 +61,8 @@ class ProbeDesk:
                 while len(self._books) > self._spaces:
                     self._books.popitem(last=False)
             self._books.move_to_end(space_id)
-            if book.revision != revision:
-                book.revision, book.offered = revision, set()
+            if book.generation != generation:
+                book.generation, book.offered = generation, set()
             chosen: Probe | None = None
             if book.budget.allows():
                 for candidate in candidates:

@@ -21,9 +21,18 @@ class SpaceHead:
     config: dict[str, Any]
     rules_revision: int
     episodes_ended: int
+    # The newest experience a consolidation cycle has judged.
+    consolidated_through: int = 0
 
 
-_HEAD = select(Space.id, Space.name, Space.config, Space.rules_revision, Space.episodes_ended)
+_HEAD = select(
+    Space.id,
+    Space.name,
+    Space.config,
+    Space.rules_revision,
+    Space.episodes_ended,
+    Space.consolidated_through,
+)
 
 
 class SpaceRepository:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from service.repositories.spaces import SpaceRepository
 from tests.conftest import Api
 from tests.synthetic import (
     World,
@@ -202,3 +203,37 @@ def test_the_pouring_law_becomes_a_principle_within_a_short_session(api: Api) ->
             assert rule["confidence"] > 0.85
     # Within a short session (the old gate had not promoted it after 60 episodes).
     assert sorted(learned) == [2, 3, 4, 5], learned
+
+
+def _rules_revision(api: Api, name: str) -> int:
+    database = api.client.app.state.runtime.database  # type: ignore[attr-defined]
+    with database.unit_of_work(write=False) as session:
+        space = SpaceRepository(session).by_name(name)
+        assert space is not None
+        return int(space.rules_revision)
+
+
+def test_a_cycle_that_changes_no_served_rule_keeps_the_rules_revision(api: Api) -> None:
+    api.space("syn")
+    world = World(seed=3)
+    for episode in range(12):
+        play(api, "syn", world, episode)
+    assert served_principles(api, "syn")
+    before = _rules_revision(api, "syn")
+    # News that no rule speaks of: every rule is judged again (its watermark moves), none
+    # changes in what a context read shows, so no replica needs to rebuild its snapshot.
+    unrelated = {
+        "episode": "12",
+        "step": 0,
+        "action": {"type": "wave", "text": "wave"},
+        "outcome": {"success": True},
+        "symbolic_state": {},
+    }
+    answer = api.post("/v1/spaces/syn/experiences", json={"experiences": [unrelated]})
+    assert answer.status_code in (200, 201), answer.text
+    report = api.post("/v1/spaces/syn/consolidate")
+    assert report.status_code == 200, report.text
+    assert _rules_revision(api, "syn") == before
+    # Evidence about the rules moves their served counts: the revision follows.
+    play(api, "syn", world, 13)
+    assert _rules_revision(api, "syn") > before
