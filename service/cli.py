@@ -11,9 +11,11 @@ from typing import Any
 
 import yaml
 from physmem_client.mcp import cli as mcp_cli
+from sqlalchemy.engine import make_url
+from sqlalchemy.exc import OperationalError
 
 from service.auth import Principal
-from service.db.engine import build_engine
+from service.db.engine import build_engine, sqlite_file
 from service.db.migrate import upgrade
 from service.db.session import Database
 from service.schemas.key import KeyCreate
@@ -24,7 +26,23 @@ from service.settings import Settings
 CONSOLE = Principal(key_id="console", role="admin", spaces=None)
 
 
+class NoDatabase(Exception):
+    """A command that works on stored memory was pointed at a database that is not there."""
+
+
+def _describe(settings: Settings) -> str:
+    return make_url(settings.resolved_database_url()).render_as_string(hide_password=True)
+
+
 def _database(settings: Settings) -> Database:
+    """The existing database, brought to head; never a new, empty one."""
+    print(f"physmem: database {_describe(settings)}", file=sys.stderr)
+    path = sqlite_file(settings)
+    if path is not None and not path.is_file():
+        raise NoDatabase(
+            f"no database at {path.resolve()}; set PHYSMEM_DATABASE_URL (or PHYSMEM_DATA_DIR) "
+            "to the one the service uses, or create it with `physmem migrate`"
+        )
     engine = build_engine(settings)
     upgrade(engine)
     return Database(engine)
@@ -60,7 +78,7 @@ def migrate(args: argparse.Namespace, settings: Settings) -> int:
     engine = build_engine(settings)
     upgrade(engine, args.revision)
     engine.dispose()
-    print(f"migrated to {args.revision}", file=sys.stderr)
+    print(f"migrated {_describe(settings)} to {args.revision}", file=sys.stderr)
     return 0
 
 
@@ -207,6 +225,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     settings = Settings()
     try:
         code: int = args.handler(args, settings)
+    except NoDatabase as error:
+        print(f"physmem: {error}", file=sys.stderr)
+        return 1
+    except OperationalError as error:
+        reason = str(error.orig).strip().splitlines()[0] if error.orig else str(error)
+        print(f"physmem: cannot use database {_describe(settings)}: {reason}", file=sys.stderr)
+        return 1
     except Exception as error:
         from service.errors import DomainError
 

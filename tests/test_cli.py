@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -14,18 +15,21 @@ from service.settings import Settings
 from tests.conftest import ADMIN, Api
 
 
-def physmem(settings: Settings, *args: str) -> subprocess.CompletedProcess[str]:
-    env = {
-        "PATH": "/usr/bin:/bin",
-        "PHYSMEM_DATABASE_URL": settings.resolved_database_url(),
-        "PHYSMEM_ADMIN_KEY": ADMIN,
-    }
+def physmem(
+    settings: Settings | None, *args: str, cwd: Path | None = None
+) -> subprocess.CompletedProcess[str]:
+    env = {"PATH": "/usr/bin:/bin", "PHYSMEM_ADMIN_KEY": ADMIN}
+    if "PYTHONPATH" in os.environ:
+        env["PYTHONPATH"] = os.environ["PYTHONPATH"]
+    if settings is not None:
+        env["PHYSMEM_DATABASE_URL"] = settings.resolved_database_url()
     return subprocess.run(
         [sys.executable, "-m", "service", *args],
         capture_output=True,
         text=True,
         timeout=60,
         env=env,
+        cwd=cwd,
         check=False,
     )
 
@@ -76,4 +80,42 @@ def test_consolidate_and_openapi(api: Api, app_settings: Settings) -> None:
 def test_migrate_creates_the_schema(settings: Settings) -> None:
     done = physmem(settings, "migrate")
     assert done.returncode == 0
-    assert "migrated to head" in done.stderr
+    assert f"migrated {settings.resolved_database_url()} to head" in done.stderr
+    assert physmem(settings, "keys", "list").returncode == 0
+
+
+def test_commands_name_their_database(api: Api, app_settings: Settings) -> None:
+    listed = physmem(app_settings, "keys", "list")
+    assert listed.returncode == 0, listed.stderr
+    assert f"database {app_settings.resolved_database_url()}" in listed.stderr
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ("keys", "list"),
+        ("keys", "create", "--role", "robot"),
+        ("export", "lab"),
+        ("consolidate", "lab"),
+        ("sweep",),
+    ],
+)
+def test_commands_refuse_a_missing_database(tmp_path: Path, command: tuple[str, ...]) -> None:
+    done = physmem(None, *command, cwd=tmp_path)
+    assert done.returncode == 1
+    expected = tmp_path / "var" / "physmem.db"
+    assert f"no database at {expected}" in done.stderr
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "var").exists()
+
+
+def test_commands_report_an_unreachable_database(tmp_path: Path) -> None:
+    missing = Settings(
+        _env_file=None,  # type: ignore[call-arg]
+        database_url="postgresql+psycopg://nobody:secret@127.0.0.1:1/none",
+    )
+    done = physmem(missing, "keys", "list", cwd=tmp_path)
+    assert done.returncode == 1
+    assert "cannot use database postgresql+psycopg://nobody:***@127.0.0.1:1/none" in done.stderr
+    assert "secret" not in done.stderr
+    assert "Traceback" not in done.stderr

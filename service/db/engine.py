@@ -34,6 +34,14 @@ def build_engine(settings: Settings) -> Engine:
     return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=30)
 
 
+def sqlite_file(settings: Settings) -> Path | None:
+    """The file a SQLite URL names; None for other backends and in-memory databases."""
+    url = make_url(settings.resolved_database_url())
+    if url.get_backend_name() != "sqlite" or url.database in (None, "", ":memory:"):
+        return None
+    return Path(url.database)
+
+
 def _sqlite_engine(settings: Settings, url: str) -> Engine:
     database = make_url(url).database
     if database and database != ":memory:":
