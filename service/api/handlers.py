@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 from fastapi import FastAPI, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from sqlalchemy.exc import IntegrityError, OperationalError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from service.errors import DomainError, Unauthenticated
+from service.schemas.experience import POST_TAGS
 
 log = logging.getLogger("physmem.errors")
 
@@ -39,6 +43,18 @@ def _unexpected(request: Request, error: Exception) -> JSONResponse:
     return JSONResponse({"detail": "internal error"}, status_code=500)
 
 
+def _invalid(request: Request, error: Exception) -> JSONResponse:
+    assert isinstance(error, RequestValidationError)
+    return JSONResponse({"detail": jsonable_encoder([_located(e) for e in error.errors()])}, 422)
+
+
+def _located(error: Any) -> Any:
+    loc = list(error.get("loc", ()))
+    if loc[:1] == ["body"] and len(loc) > 1 and loc[1] in POST_TAGS:
+        del loc[1]
+    return {**error, "loc": loc}
+
+
 def _http(request: Request, error: Exception) -> JSONResponse:
     assert isinstance(error, StarletteHTTPException)
     # A body that is not even JSON (or not UTF-8) is invalid input like any other: 422.
@@ -50,6 +66,7 @@ def _http(request: Request, error: Exception) -> JSONResponse:
 
 def install(app: FastAPI) -> None:
     app.add_exception_handler(StarletteHTTPException, _http)
+    app.add_exception_handler(RequestValidationError, _invalid)
     app.add_exception_handler(DomainError, _domain)
     app.add_exception_handler(IntegrityError, _integrity)
     app.add_exception_handler(OperationalError, _operational)

@@ -16,6 +16,7 @@ from service.models import Space
 from service.repositories.spaces import SpaceHead, SpaceRepository
 from service.schemas.jsontext import loads
 from service.schemas.space import SpaceConfig
+from service.wording import article
 
 
 def new_rule_id() -> str:
@@ -24,7 +25,7 @@ def new_rule_id() -> str:
 
 def require(principal: Principal, permission: Permission) -> None:
     if not principal.can(permission):
-        raise Forbidden(f"a {principal.role} key may not do this ({permission})")
+        raise Forbidden(f"{article(principal.role)} key may not do this ({permission})")
 
 
 def allowed(principal: Principal, name: str, permission: Permission) -> None:

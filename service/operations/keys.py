@@ -10,10 +10,11 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal, digest, new_secret, same_digest
 from service.db.base import utcnow
 from service.db.session import Database
-from service.errors import Conflict, Forbidden, NotFound, Unauthenticated
+from service.errors import Conflict, Forbidden, Invalid, NotFound, Unauthenticated
 from service.models import ApiKey
 from service.operations.common import encode_cursor, require, str_cursor
 from service.repositories.keys import KeyRepository
+from service.repositories.spaces import SpaceRepository
 from service.schemas.common import Page
 from service.schemas.key import KeyCreate, KeyCreated, KeyRead
 
@@ -61,6 +62,10 @@ def create(session: Session, principal: Principal | None, body: KeyCreate) -> Ke
             body.spaces is None or not set(body.spaces) <= principal.spaces
         ):
             raise Forbidden("a key scoped to some spaces can only grant those spaces")
+    if body.spaces:
+        unknown = sorted(set(body.spaces) - SpaceRepository(session).existing(body.spaces))
+        if unknown:
+            raise Invalid(f"spaces: no space {', '.join(map(repr, unknown))}; create it first")
     secret = new_secret()
     key = _insert(
         session, secret, body.role, body.spaces, body.name, principal.key_id if principal else None

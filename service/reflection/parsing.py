@@ -18,6 +18,7 @@ from physmem_client.predicates import PredicateError, validate
 
 from service.reflection.base import Case, Draft
 from service.schemas.jsontext import BadJSON, TooDeep, loads, located
+from service.wording import article
 
 DRAFT_FIELDS = frozenset(
     {"type", "statement", "trigger_conditions", "evidence", "actions", "when", "expect"}
@@ -165,7 +166,7 @@ def read_draft(item: Any, vocabulary: Vocabulary) -> Draft:
     expect = item.get("expect", implied)
     if expect != implied:
         wanted = "no expect" if implied is None else f"expect {implied!r}"
-        raise Rejected("contradiction", f"a {kind} rule has {wanted}, not {expect!r}")
+        raise Rejected("contradiction", f"{article(kind)} rule has {wanted}, not {expect!r}")
     return Draft(
         type=kind,
         statement=_text(item, "statement", 2000, required=True),

@@ -48,6 +48,10 @@ class SpaceRepository:
             query = query.where(Space.name > after)
         return self.session.scalars(query).all()
 
+    def existing(self, names: Collection[str]) -> set[str]:
+        """Those of ``names`` that are spaces."""
+        return set(self.session.scalars(select(Space.name).where(Space.name.in_(names))))
+
     def names(self) -> dict[int, str]:
         rows = self.session.execute(select(Space.id, Space.name))
         return {int(space_id): str(name) for space_id, name in rows}

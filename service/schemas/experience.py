@@ -122,6 +122,10 @@ class ExperienceBatch(Strict):
     experiences: list[ExperienceCreate] = Field(min_length=1)
 
 
+# Pydantic puts the chosen tag into error locations; clients see the body's own path instead.
+POST_TAGS = frozenset({"single", "batch"})
+
+
 def _body_kind(value: Any) -> str:
     return "batch" if isinstance(value, dict) and "experiences" in value else "single"
 

@@ -9,6 +9,7 @@ from physmem_client.predicates import PredicateError, validate
 from pydantic import AfterValidator, BaseModel, Field, model_validator
 
 from service.schemas.common import ShallowJSON, Strict
+from service.wording import article
 
 RuleType = Literal["AVOID", "PREFER", "SEQUENCE", "COMPARE", "GENERAL"]
 Expect = Literal["failure", "success"]
@@ -69,7 +70,7 @@ class RuleCreate(Strict):
         implied = _IMPLIED.get(self.type)
         if implied is not None:
             if self.expect is not None and self.expect != implied:
-                raise ValueError(f"a {self.type} rule expects {implied}")
+                raise ValueError(f"{article(self.type)} rule expects {implied}")
             self.expect = implied
         elif self.type == "GENERAL" and self.expect is not None:
             raise ValueError("a GENERAL rule has no expect: it cannot verify itself")

@@ -31,6 +31,7 @@ def test_only_health_answers_without_a_key(api: Api) -> None:
 
 
 def test_secrets_are_stored_hashed_and_shown_once(api: Api, app_settings: Settings) -> None:
+    api.space()
     created = api.post("/v1/keys", json={"role": "robot", "spaces": ["lab"], "name": "r7"}).json()
     secret = created["key"]
     listed = api.get("/v1/keys").json()["items"]
@@ -72,6 +73,18 @@ def test_keys_are_scoped_to_spaces(api: Api) -> None:
     scoped_admin = api.as_key(api.new_key("admin", ["a"]))
     assert scoped_admin.post("/v1/keys", json={"role": "robot"}).status_code == 403
     assert scoped_admin.post("/v1/keys", json={"role": "robot", "spaces": ["a"]}).status_code == 201
+    refused = operator.post("/v1/keys", json={"role": "robot", "spaces": ["a"]})
+    assert refused.status_code == 403
+    assert refused.json()["detail"].startswith("an operator key may not")
+
+
+def test_a_key_for_a_space_that_does_not_exist_is_refused(api: Api) -> None:
+    api.space("a")
+    response = api.post("/v1/keys", json={"role": "robot", "spaces": ["a", "nowhere", "b"]})
+    assert response.status_code == 422
+    assert response.json()["detail"] == "spaces: no space 'b', 'nowhere'; create it first"
+    assert [k["role"] for k in api.get("/v1/keys").json()["items"]] == ["admin"]
+    assert api.post("/v1/keys", json={"role": "robot", "spaces": ["a"]}).status_code == 201
 
 
 def test_first_start_without_admin_key_prints_one(

@@ -118,7 +118,11 @@ def test_invalid_body_names_the_field(api: Api) -> None:
     response = api.post("/v1/spaces/lab/experiences", json=bad)
     assert response.status_code == 422
     locations = [e["loc"] for e in response.json()["detail"]]
-    assert any(loc[-2:] == ["outcome", "success"] for loc in locations), locations
+    assert locations == [["body", "outcome", "success"]]
+    batch = api.post("/v1/spaces/lab/experiences", json={"experiences": [experience(), bad]})
+    assert batch.status_code == 422
+    locations = [e["loc"] for e in batch.json()["detail"]]
+    assert locations == [["body", "experiences", 1, "outcome", "success"]]
     typo = {**experience(), "symbolic_sate": {}}
     response = api.post("/v1/spaces/lab/experiences", json=typo)
     assert response.status_code == 422

@@ -5,6 +5,7 @@ unrenderable answer (a 500), and nothing of it is stored for a later read to cho
 from __future__ import annotations
 
 import base64
+import json
 
 import pytest
 
@@ -137,3 +138,29 @@ def test_a_url_with_a_nul_is_a_422(api: Api, url: str) -> None:
     response = api.get(url)
     assert response.status_code == 422
     assert response.json()["detail"] == "the URL contains a NUL character"
+
+
+@pytest.mark.parametrize(
+    ("path", "content_type"),
+    [
+        ("/v1/spaces", "application/x-www-form-urlencoded"),
+        ("/v1/spaces/lab/experiences", "application/x-www-form-urlencoded"),
+        ("/v1/keys", "text/plain"),
+    ],
+)
+def test_a_body_not_sent_as_json_is_told_to_be(api: Api, path: str, content_type: str) -> None:
+    api.space()
+    # What `curl -d '{...}'` sends without -H 'Content-Type: application/json'.
+    response = api.post(path, content='{"name": "x"}', headers={"content-type": content_type})
+    assert response.status_code == 422, response.text
+    [error] = response.json()["detail"]
+    assert error["loc"] == ["body"]
+    assert "Content-Type: application/json" in error["msg"]
+    assert content_type in error["msg"]
+
+
+def test_a_json_media_type_with_parameters_or_a_suffix_is_json(api: Api) -> None:
+    for n, content_type in enumerate(("application/json; charset=utf-8", "application/x+json")):
+        body = json.dumps({"name": f"lab-{n}", "task": {"name": "t"}})
+        response = api.post("/v1/spaces", content=body, headers={"content-type": content_type})
+        assert response.status_code == 201, (content_type, response.text)

@@ -48,7 +48,7 @@ def test_typed_expectations_are_checked(api: Api) -> None:
     api.space()
     wrong = api.post(BASE, json={**RULE, "expect": "success"})
     assert wrong.status_code == 422
-    assert "AVOID rule expects failure" in wrong.text
+    assert "an AVOID rule expects failure" in wrong.text
     general = api.post(
         BASE, json={"type": "GENERAL", "statement": "Go slowly.", "expect": "failure"}
     )

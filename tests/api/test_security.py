@@ -115,9 +115,9 @@ def test_every_operation_by_role(api: Api, app_settings: Settings, role: str) ->
         values = _fresh(api)
         values["rule_id"] = values["hypothesis" if "Hypothes" in operation else "principle"]
         url = path.format(**values)
+        key = api.as_key(api.new_key(role, ["lab"]))
         if operation == "createSpace":
             api.delete("/v1/spaces/lab")
-        key = api.as_key(api.new_key(role, ["lab"]))
         response = key.request(method, url, json=body)
         if role in allowed:
             assert response.status_code < 400, (role, operation, response.text)
