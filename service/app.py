@@ -12,10 +12,21 @@ from functools import partial
 import anyio.to_thread
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+from fastapi_offline import FastAPIOffline
 from sqlalchemy.exc import IntegrityError
 
 from service import __version__
-from service.api import experiences, handlers, health, keys, memory, rules, spaces, transfer
+from service.api import (
+    experiences,
+    handlers,
+    health,
+    keys,
+    landing,
+    memory,
+    rules,
+    spaces,
+    transfer,
+)
 from service.api.deps import Runtime
 from service.api.middleware import BodyLimit, PlainURLs, RequestMetrics
 from service.db.engine import build_engine
@@ -35,6 +46,8 @@ from service.settings import Settings
 from service.storage.keyframes import KeyframeStore
 
 log = logging.getLogger("physmem")
+
+DOCS_ASSETS = "/docs/assets"
 
 DESCRIPTION = (
     "PhysMem turns what robots report into verified physical principles and serves them to a "
@@ -123,7 +136,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             database.dispose()
             gc.unfreeze()  # an app started again in this process (tests) starts afresh
 
-    app = FastAPI(title="PhysMem", version=__version__, description=DESCRIPTION, lifespan=lifespan)
+    # /docs and /redoc with their scripts and styles served from a package, not a CDN.
+    app = FastAPIOffline(
+        title="PhysMem",
+        version=__version__,
+        description=DESCRIPTION,
+        lifespan=lifespan,
+        static_url=DOCS_ASSETS,
+    )
     app.state.runtime = runtime
     # Routes are matched in order; the planner's and the robots' paths come first.
     for router in (
@@ -135,6 +155,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         rules.principles,
         transfer.router,
         keys.router,
+        landing.router,
     ):
         app.include_router(router)
     handlers.install(app)
