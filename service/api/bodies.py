@@ -27,29 +27,22 @@ class _CheckedRequest(Request):
         return self._json
 
 
-def _is_json(content_type: str) -> bool:
+def not_json(content_type: str | None) -> dict[str, Any] | None:
+    """The error for a body sent as something else than JSON (``curl -d`` without a header
+    sends a form), which FastAPI then validates as a string; None for a JSON media type."""
+    if content_type is None:
+        return None
     media = content_type.split(";", 1)[0].strip().lower()
-    return media == "application/json" or (
+    if media == "application/json" or (
         media.startswith("application/") and media.endswith("+json")
-    )
-
-
-async def _require_json(request: Request) -> None:
-    """A body sent as a form (``curl -d`` without a header) is answered with what to do."""
-    content_type = request.headers.get("content-type")
-    if content_type is None or _is_json(content_type) or not await request.body():
-        return
-    raise HTTPException(
-        422,
-        detail=[
-            {
-                "type": "content_type",
-                "loc": ["body"],
-                "msg": f"send the body as JSON with 'Content-Type: application/json', not "
-                f"{content_type!r} (with curl: -H 'Content-Type: application/json')",
-            }
-        ],
-    )
+    ):
+        return None
+    return {
+        "type": "content_type",
+        "loc": ["body"],
+        "msg": f"send the body as JSON with 'Content-Type: application/json', not "
+        f"{content_type!r} (with curl: -H 'Content-Type: application/json')",
+    }
 
 
 class CheckedBodies(APIRoute):
@@ -57,12 +50,8 @@ class CheckedBodies(APIRoute):
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
         handle = super().get_route_handler()
-        takes_body = self.body_field is not None
 
         async def checked(request: Request) -> Response:
-            checked_request = _CheckedRequest(request.scope, request.receive)
-            if takes_body:
-                await _require_json(checked_request)
-            return await handle(checked_request)
+            return await handle(_CheckedRequest(request.scope, request.receive))
 
         return checked

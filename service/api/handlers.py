@@ -12,6 +12,7 @@ from fastapi.responses import JSONResponse
 from sqlalchemy.exc import IntegrityError, OperationalError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from service.api.bodies import not_json
 from service.errors import DomainError, Unauthenticated
 from service.schemas.experience import POST_TAGS
 
@@ -45,7 +46,11 @@ def _unexpected(request: Request, error: Exception) -> JSONResponse:
 
 def _invalid(request: Request, error: Exception) -> JSONResponse:
     assert isinstance(error, RequestValidationError)
-    return JSONResponse({"detail": jsonable_encoder([_located(e) for e in error.errors()])}, 422)
+    errors = error.errors()
+    wrong_type = not_json(request.headers.get("content-type"))
+    if wrong_type is not None and any(tuple(e["loc"][:1]) == ("body",) for e in errors):
+        return JSONResponse({"detail": [wrong_type]}, 422)
+    return JSONResponse({"detail": jsonable_encoder([_located(e) for e in errors])}, 422)
 
 
 def _located(error: Any) -> Any:

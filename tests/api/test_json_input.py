@@ -157,6 +157,9 @@ def test_a_body_not_sent_as_json_is_told_to_be(api: Api, path: str, content_type
     assert error["loc"] == ["body"]
     assert "Content-Type: application/json" in error["msg"]
     assert content_type in error["msg"]
+    # Who is asking is settled first: without a key it is a 401, as for any other body.
+    anonymous = api.as_key(None).post(path, content="{}", headers={"content-type": content_type})
+    assert anonymous.status_code == 401
 
 
 def test_a_json_media_type_with_parameters_or_a_suffix_is_json(api: Api) -> None:
