@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging.config
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -14,6 +15,7 @@ from physmem_client.mcp import cli as mcp_cli
 from sqlalchemy.engine import make_url
 from sqlalchemy.exc import OperationalError
 
+from service import logs
 from service.auth import Principal
 from service.db.engine import build_engine, sqlite_file
 from service.db.migrate import upgrade
@@ -50,6 +52,7 @@ def _database(settings: Settings) -> Database:
 
 def serve(args: argparse.Namespace, settings: Settings) -> int:
     import uvicorn
+    from uvicorn.config import LOGGING_CONFIG
 
     from service.app import bootstrap_admin, create_app
 
@@ -60,6 +63,8 @@ def serve(args: argparse.Namespace, settings: Settings) -> int:
         "host": args.host,
         "port": args.port,
         "log_level": settings.log_level.lower(),
+        # Requests are logged by the app, with the key id; uvicorn's own line is turned off.
+        "log_config": logs.config(settings.log_level, settings.log_format, LOGGING_CONFIG),
         "access_log": False,
         # Long query strings (a symbolic state in GET .../context) reach the app, which
         # answers 422 past its own limits, instead of the HTTP parser answering 400.
@@ -223,6 +228,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = parser().parse_args(argv)
     settings = Settings()
+    logging.config.dictConfig(logs.config(settings.log_level, settings.log_format))
     try:
         code: int = args.handler(args, settings)
     except NoDatabase as error:

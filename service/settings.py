@@ -60,6 +60,9 @@ class Settings(BaseSettings):
         description="Threads for database work per process (requests past them queue)",
     )
     log_level: str = "INFO"
+    log_format: Literal["text", "json"] = Field(
+        default="text", description="text: `event key=value ...` lines; json: one object a line"
+    )
 
     @property
     def keyframe_dir(self) -> Path:

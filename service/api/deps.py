@@ -11,6 +11,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.security import HTTPBearer
 from sqlalchemy.orm import Session
 
+from service.api.middleware import KEY_ID
 from service.auth import Principal
 from service.db.session import Database
 from service.errors import TooManyRequests, Unauthenticated
@@ -115,6 +116,7 @@ class KeyBearer(HTTPBearer):
         who = state.authenticator.cached(secret)
         if who is None:
             who = await self._looked_up(request, state, secret)
+        request.scope[KEY_ID] = who.key_id
         wait = state.limiter.take(who.key_id)
         if wait > 0:
             raise TooManyRequests(

@@ -1,14 +1,20 @@
-"""ASGI middleware: body size limit, URLs without NUL, and request metrics."""
+"""ASGI middleware: body size limit, URLs without NUL, and request metrics and log lines."""
 
 from __future__ import annotations
 
 import json
+import logging
 import time
 from typing import Any
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from service.logs import event
 from service.metrics import Metrics
+
+# Where the key a request authenticated with is noted, for its log line.
+KEY_ID = "physmem.key_id"
+access_log = logging.getLogger("physmem.access")
 
 
 async def _too_large(send: Send, limit: int) -> None:
@@ -98,7 +104,7 @@ class PlainURLs:
 
 
 class RequestMetrics:
-    """Counts and times every request by method, route template and status."""
+    """Counts and times every request by method, route template and status, and logs it."""
 
     def __init__(self, app: ASGIApp, metrics: Metrics) -> None:
         self.app, self.metrics = app, metrics
@@ -123,3 +129,12 @@ class RequestMetrics:
             elapsed = time.perf_counter() - started
             self.metrics.requests.inc(method=scope["method"], route=path, status=str(status[0]))
             self.metrics.latency.observe(elapsed, route=path)
+            event(
+                access_log,
+                "request",
+                method=scope["method"],
+                path=scope["path"],
+                status=status[0],
+                ms=round(elapsed * 1000, 2),
+                key=scope.get(KEY_ID, "-"),
+            )

@@ -10,6 +10,7 @@ from service.db.base import utcnow
 from service.db.session import Database
 from service.errors import Conflict
 from service.jobs.locks import SpaceLocks
+from service.logs import event
 from service.metrics import Metrics
 from service.models import ConsolidationReport, Space
 from service.operations.common import config_of
@@ -49,6 +50,18 @@ class Consolidator:
         load = self.keyframes.load if self.keyframes is not None else None
         report = run_cycle(self.database, name, trigger, load)
         self.metrics.consolidated(name, trigger, report.details)
+        event(
+            log,
+            "consolidation",
+            space=name,
+            trigger=trigger,
+            clusters=report.clusters,
+            drafted=report.drafted,
+            promoted=report.promoted,
+            refuted=report.refuted,
+            demoted=report.demoted,
+            ms=round(report.duration_ms, 1),
+        )
         return report
 
     def run(
