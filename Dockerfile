@@ -1,13 +1,20 @@
 FROM python:3.11-slim
 WORKDIR /app
+RUN useradd --system --uid 10001 --home-dir /app --shell /usr/sbin/nologin physmem \
+    && mkdir /data && chown physmem /data
 COPY clients ./clients
 COPY pyproject.toml README.md alembic.ini ./
 COPY service ./service
 COPY migrations ./migrations
+COPY sim_harness ./sim_harness
 RUN pip install --no-cache-dir ./clients ".[postgres]"
-ENV PHYSMEM_DATA_DIR=/data
-VOLUME /data
+# /data holds the SQLite default and stored keyframes: mount a named volume there
+# (docker-compose.yml does), shared by every replica of one database.
+ENV PHYSMEM_DATA_DIR=/data \
+    PHYSMEM_HOST=0.0.0.0 \
+    PHYSMEM_PORT=8000
+USER physmem
 EXPOSE 8000
 HEALTHCHECK --interval=10s --timeout=3s --retries=5 \
-  CMD python -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/readyz')"
-CMD ["physmem", "serve", "--host", "0.0.0.0", "--port", "8000"]
+  CMD python -c "import os, urllib.request; urllib.request.urlopen('http://127.0.0.1:' + os.environ['PHYSMEM_PORT'] + '/readyz')"
+CMD ["physmem", "serve"]

@@ -1,11 +1,14 @@
-# The service and PostgreSQL. Set PHYSMEM_ADMIN_KEY in the environment or a .env file:
-#   PHYSMEM_ADMIN_KEY=choose-a-long-secret docker compose up --build
+# The service and PostgreSQL. Secrets come from the environment or a .env file beside this file:
+#   POSTGRES_PASSWORD=... PHYSMEM_ADMIN_KEY=... docker compose up --build
+# Two replicas on the one database: docker compose up --build --scale physmem=2
+# (each publishes one port of PHYSMEM_PUBLISH_PORTS).
 services:
   postgres:
     image: postgres:16
     environment:
       POSTGRES_USER: physmem
-      POSTGRES_PASSWORD: physmem
+      # URL-safe characters only: it goes into PHYSMEM_DATABASE_URL below as it is.
+      POSTGRES_PASSWORD: ${POSTGRES_PASSWORD:?set POSTGRES_PASSWORD}
       POSTGRES_DB: physmem
     volumes:
       - pgdata:/var/lib/postgresql/data
@@ -21,10 +24,14 @@ services:
       postgres:
         condition: service_healthy
     environment:
-      PHYSMEM_DATABASE_URL: postgresql+psycopg://physmem:physmem@postgres:5432/physmem
+      PHYSMEM_DATABASE_URL: postgresql+psycopg://physmem:${POSTGRES_PASSWORD}@postgres:5432/physmem
       PHYSMEM_ADMIN_KEY: ${PHYSMEM_ADMIN_KEY:?set PHYSMEM_ADMIN_KEY}
+      PHYSMEM_LOG_FORMAT: ${PHYSMEM_LOG_FORMAT:-text}
+    volumes:
+      - physmem-data:/data
     ports:
-      - "127.0.0.1:8000:8000"
+      # Every interface by default, so robots on other hosts reach it; 127.0.0.1 keeps it local.
+      - "${PHYSMEM_PUBLISH_ADDRESS:-0.0.0.0}:${PHYSMEM_PUBLISH_PORTS:-8000-8001}:8000"
     healthcheck:
       test: ["CMD", "python", "-c",
              "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/readyz')"]
@@ -35,3 +42,4 @@ services:
 
 volumes:
   pgdata:
+  physmem-data:

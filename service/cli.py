@@ -60,8 +60,8 @@ def serve(args: argparse.Namespace, settings: Settings) -> int:
     upgrade(engine)
     engine.dispose()
     options: dict[str, Any] = {
-        "host": args.host,
-        "port": args.port,
+        "host": args.host or settings.host,
+        "port": args.port or settings.port,
         "log_level": settings.log_level.lower(),
         # Requests are logged by the app, with the key id; uvicorn's own line is turned off.
         "log_config": logs.config(settings.log_level, settings.log_format, LOGGING_CONFIG),
@@ -185,8 +185,8 @@ def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="physmem", description=__doc__)
     commands = top.add_subparsers(dest="command", required=True)
     run = commands.add_parser("serve", help="migrate to head and serve HTTP")
-    run.add_argument("--host", default="127.0.0.1")
-    run.add_argument("--port", type=int, default=8000)
+    run.add_argument("--host", help="default PHYSMEM_HOST, else 127.0.0.1")
+    run.add_argument("--port", type=int, help="default PHYSMEM_PORT, else 8000")
     run.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     run.set_defaults(handler=serve)
     mig = commands.add_parser("migrate", help="upgrade the database schema")

@@ -12,6 +12,8 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="PHYSMEM_", env_file=".env", extra="ignore")
 
+    host: str = Field(default="127.0.0.1", description="Address `physmem serve` binds")
+    port: int = Field(default=8000, ge=1, le=65535, description="Port `physmem serve` binds")
     database_url: str = Field(default="", description="SQLAlchemy URL; empty means var/physmem.db")
     data_dir: Path = Field(default=Path("var"), description="Folder for the SQLite file and blobs")
     admin_key: SecretStr | None = Field(default=None, description="Bootstrap admin key secret")

@@ -6,13 +6,16 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import httpx
 import pytest
 import yaml
 
 from service.settings import Settings
 from tests.conftest import ADMIN, Api
+from tests.e2e.server import free_port
 
 
 def physmem(
@@ -119,3 +122,37 @@ def test_commands_report_an_unreachable_database(tmp_path: Path) -> None:
     assert "cannot use database postgresql+psycopg://nobody:***@127.0.0.1:1/none" in done.stderr
     assert "secret" not in done.stderr
     assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("database_url", ["sqlite"], indirect=True)
+def test_serve_binds_where_the_environment_says(settings: Settings, tmp_path: Path) -> None:
+    port = free_port()
+    env = {
+        "PATH": "/usr/bin:/bin",
+        **{k: v for k, v in os.environ.items() if k == "PYTHONPATH"},
+        "PHYSMEM_DATABASE_URL": settings.resolved_database_url(),
+        "PHYSMEM_ADMIN_KEY": ADMIN,
+        "PHYSMEM_HOST": "127.0.0.1",
+        "PHYSMEM_PORT": str(port),
+    }
+    server = subprocess.Popen(
+        [sys.executable, "-m", "service", "serve"],
+        env=env,
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        answer: httpx.Response | None = None
+        deadline = time.monotonic() + 60
+        while answer is None and time.monotonic() < deadline:
+            try:
+                answer = httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1)
+            except httpx.HTTPError:
+                assert server.poll() is None, "the server exited"
+                time.sleep(0.2)
+        assert answer is not None, "the server never answered"
+        assert answer.json() == {"status": "ok"}
+    finally:
+        server.terminate()
+        server.wait(30)
