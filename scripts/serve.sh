@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Set up ./.venv and serve PhysMem on the embedded SQLite default (./var/physmem.db).
+# Set up ./.venv (pip runs only when the packaging files changed) and serve PhysMem on the
+# embedded SQLite default (./var/physmem.db).
 # Extra arguments go to `physmem serve`, e.g. --port 8080.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/venv.sh
-physmem_venv "postgres"
+physmem_venv_if_changed "postgres"
 exec .venv/bin/physmem serve "$@"

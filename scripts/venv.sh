@@ -21,3 +21,28 @@ physmem_venv() {
   esac
   .venv/bin/python -m pip install --quiet -e ./clients -e ".[$extras]"
 }
+
+# The same, skipped when nothing that decides what gets installed (the two pyproject.toml
+# files, this script, the extras) changed since the last install into this .venv: the code
+# itself is installed editable. serve.sh uses it, so a restart does not wait for pip.
+# Remove .venv/.physmem-installed to install again anyway.
+physmem_venv_if_changed() {
+  local extras="$1"
+  local stamp=".venv/.physmem-installed"
+  local wanted
+  wanted="$(cat pyproject.toml clients/pyproject.toml scripts/venv.sh | physmem_digest) [$extras]"
+  if [ -x .venv/bin/python ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$wanted" ]; then
+    return 0
+  fi
+  rm -f "$stamp"
+  physmem_venv "$extras"
+  echo "$wanted" > "$stamp"
+}
+
+physmem_digest() {
+  if command -v sha256sum >/dev/null 2>&1; then
+    sha256sum | cut -d' ' -f1
+  else
+    shasum -a 256 | cut -d' ' -f1
+  fi
+}
