@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import logging.config
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -60,8 +59,8 @@ def serve(args: argparse.Namespace, settings: Settings) -> int:
     upgrade(engine)
     engine.dispose()
     options: dict[str, Any] = {
-        "host": args.host or settings.host,
-        "port": args.port or settings.port,
+        "host": settings.host if args.host is None else args.host,
+        "port": settings.port if args.port is None else args.port,
         "log_level": settings.log_level.lower(),
         # Requests are logged by the app, with the key id; uvicorn's own line is turned off.
         "log_config": logs.config(settings.log_level, settings.log_format, LOGGING_CONFIG),
@@ -228,7 +227,6 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = parser().parse_args(argv)
     settings = Settings()
-    logging.config.dictConfig(logs.config(settings.log_level, settings.log_format))
     try:
         code: int = args.handler(args, settings)
     except NoDatabase as error:
