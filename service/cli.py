@@ -11,9 +11,12 @@ from typing import Any
 
 import yaml
 from physmem_client.mcp import cli as mcp_cli
+from sqlalchemy.engine import make_url
+from sqlalchemy.exc import OperationalError
 
+from service import logs
 from service.auth import Principal
-from service.db.engine import build_engine
+from service.db.engine import build_engine, sqlite_file
 from service.db.migrate import upgrade
 from service.db.session import Database
 from service.schemas.key import KeyCreate
@@ -24,7 +27,23 @@ from service.settings import Settings
 CONSOLE = Principal(key_id="console", role="admin", spaces=None)
 
 
+class NoDatabase(Exception):
+    """A command that works on stored memory was pointed at a database that is not there."""
+
+
+def _describe(settings: Settings) -> str:
+    return make_url(settings.resolved_database_url()).render_as_string(hide_password=True)
+
+
 def _database(settings: Settings) -> Database:
+    """The existing database, brought to head; never a new, empty one."""
+    print(f"physmem: database {_describe(settings)}", file=sys.stderr)
+    path = sqlite_file(settings)
+    if path is not None and not path.is_file():
+        raise NoDatabase(
+            f"no database at {path.resolve()}; set PHYSMEM_DATABASE_URL (or PHYSMEM_DATA_DIR) "
+            "to the one the service uses, or create it with `physmem migrate`"
+        )
     engine = build_engine(settings)
     upgrade(engine)
     return Database(engine)
@@ -32,6 +51,7 @@ def _database(settings: Settings) -> Database:
 
 def serve(args: argparse.Namespace, settings: Settings) -> int:
     import uvicorn
+    from uvicorn.config import LOGGING_CONFIG
 
     from service.app import bootstrap_admin, create_app
 
@@ -39,9 +59,11 @@ def serve(args: argparse.Namespace, settings: Settings) -> int:
     upgrade(engine)
     engine.dispose()
     options: dict[str, Any] = {
-        "host": args.host,
-        "port": args.port,
+        "host": settings.host if args.host is None else args.host,
+        "port": settings.port if args.port is None else args.port,
         "log_level": settings.log_level.lower(),
+        # Requests are logged by the app, with the key id; uvicorn's own line is turned off.
+        "log_config": logs.config(settings.log_level, settings.log_format, LOGGING_CONFIG),
         "access_log": False,
         # Long query strings (a symbolic state in GET .../context) reach the app, which
         # answers 422 past its own limits, instead of the HTTP parser answering 400.
@@ -60,7 +82,7 @@ def migrate(args: argparse.Namespace, settings: Settings) -> int:
     engine = build_engine(settings)
     upgrade(engine, args.revision)
     engine.dispose()
-    print(f"migrated to {args.revision}", file=sys.stderr)
+    print(f"migrated {_describe(settings)} to {args.revision}", file=sys.stderr)
     return 0
 
 
@@ -162,8 +184,8 @@ def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="physmem", description=__doc__)
     commands = top.add_subparsers(dest="command", required=True)
     run = commands.add_parser("serve", help="migrate to head and serve HTTP")
-    run.add_argument("--host", default="127.0.0.1")
-    run.add_argument("--port", type=int, default=8000)
+    run.add_argument("--host", help="default PHYSMEM_HOST, else 127.0.0.1")
+    run.add_argument("--port", type=int, help="default PHYSMEM_PORT, else 8000")
     run.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     run.set_defaults(handler=serve)
     mig = commands.add_parser("migrate", help="upgrade the database schema")
@@ -207,6 +229,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     settings = Settings()
     try:
         code: int = args.handler(args, settings)
+    except NoDatabase as error:
+        print(f"physmem: {error}", file=sys.stderr)
+        return 1
+    except OperationalError as error:
+        reason = str(error.orig).strip().splitlines()[0] if error.orig else str(error)
+        print(f"physmem: cannot use database {_describe(settings)}: {reason}", file=sys.stderr)
+        return 1
     except Exception as error:
         from service.errors import DomainError
 

@@ -27,6 +27,24 @@ class _CheckedRequest(Request):
         return self._json
 
 
+def not_json(content_type: str | None) -> dict[str, Any] | None:
+    """The error for a body sent as something else than JSON (``curl -d`` without a header
+    sends a form), which FastAPI then validates as a string; None for a JSON media type."""
+    if content_type is None:
+        return None
+    media = content_type.split(";", 1)[0].strip().lower()
+    if media == "application/json" or (
+        media.startswith("application/") and media.endswith("+json")
+    ):
+        return None
+    return {
+        "type": "content_type",
+        "loc": ["body"],
+        "msg": f"send the body as JSON with 'Content-Type: application/json', not "
+        f"{content_type!r} (with curl: -H 'Content-Type: application/json')",
+    }
+
+
 class CheckedBodies(APIRoute):
     """The route class of every router whose operations take a JSON body."""
 
