@@ -5,5 +5,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/venv.sh
-physmem_venv_if_changed "postgres"
+physmem_venv_if_changed "postgres,demo"
 exec .venv/bin/physmem serve "$@"

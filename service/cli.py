@@ -1,4 +1,5 @@
-"""`physmem serve | migrate | openapi | consolidate | sweep | keys | export | import | mcp`."""
+"""`physmem serve | migrate | openapi | consolidate | sweep | keys | export | import | mcp |
+demo`."""
 
 from __future__ import annotations
 
@@ -19,6 +20,8 @@ from service.auth import Principal
 from service.db.engine import build_engine, sqlite_file
 from service.db.migrate import upgrade
 from service.db.session import Database
+from service.demo import add_arguments as demo_arguments
+from service.demo import main as demo_main
 from service.schemas.key import KeyCreate
 from service.schemas.rule import Transfer
 from service.settings import Settings
@@ -180,6 +183,11 @@ def mcp(args: argparse.Namespace, settings: Settings) -> int:
     return mcp_cli.run(args)
 
 
+def demo(args: argparse.Namespace, settings: Settings) -> int:
+    # A robot and a planner of its own, talking to a service over HTTP like any other client.
+    return demo_main(args)
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="physmem", description=__doc__)
     commands = top.add_subparsers(dest="command", required=True)
@@ -221,6 +229,9 @@ def parser() -> argparse.ArgumentParser:
     served = commands.add_parser("mcp", help="serve a running service's memory to MCP hosts")
     mcp_cli.add_arguments(served)
     served.set_defaults(handler=mcp)
+    shown = commands.add_parser("demo", help="watch memory learn, and unlearn, in a small world")
+    demo_arguments(shown)
+    shown.set_defaults(handler=demo)
     return top
 
 

@@ -72,5 +72,5 @@ def test_a_failed_install_is_tried_again(tmp_path: Path) -> None:
 
 
 def test_serve_uses_the_stamp_and_test_installs_every_time() -> None:
-    assert 'physmem_venv_if_changed "postgres"' in (ROOT / "scripts" / "serve.sh").read_text()
+    assert 'physmem_venv_if_changed "postgres,demo"' in (ROOT / "scripts" / "serve.sh").read_text()
     assert '\nphysmem_venv "all"\n' in (ROOT / "scripts" / "test.sh").read_text()
