@@ -65,6 +65,7 @@ def test_a_run_learns_the_law_and_drops_it_when_the_physics_change(
 ) -> None:
     png = tmp_path / "demo.png"
     with local_service() as (url, key):
+        assert main(["demo", "--server", url, "--key", "pm_not_a_key", "--quiet"]) == 1
         code = main(
             [
                 "demo",

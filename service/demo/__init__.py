@@ -9,7 +9,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+import httpx
 from physmem_client import MemoryClient
+from physmem_client.errors import PhysMemError
 
 from service.demo.run import DemoRun, EpisodeLog, play
 
@@ -83,9 +85,13 @@ def main(args: argparse.Namespace) -> int:
         return 2
     say = (lambda _line: None) if args.quiet else print
     started = time.monotonic()
-    with _service(args) as (url, key), MemoryClient(url, key) as memory:
-        say(f"physmem demo: service at {url}")
-        run = play(memory, args.episodes, args.seed, say)
+    try:
+        with _service(args) as (url, key), MemoryClient(url, key) as memory:
+            say(f"physmem demo: service at {url}")
+            run = play(memory, args.episodes, args.seed, say)
+    except (PhysMemError, httpx.TransportError) as error:
+        print(f"physmem demo: {error}", file=sys.stderr)
+        return 1
     try:
         from service.demo.plot import draw
 
