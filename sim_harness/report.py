@@ -224,6 +224,9 @@ _LOOKS: dict[str, tuple[str, Any]] = {
     "no-working-memory": ("#ff7f0e", (0, (8, 2, 2, 2))),
     "no-folding": ("#9467bd", (0, (5, 1, 1, 1, 1, 1))),
     "no-episodic": ("#7f7f7f", (0, (1, 2))),
+    "no-hindsight": ("#d62728", (0, (5, 2))),
+    "inferred-hindsight": ("#ff7f0e", (0, (1, 1))),
+    "no-probes": ("#9467bd", (0, (3, 1, 1, 1))),
 }
 _REFERENCES = {FLOOR: ("#7f7f7f", "no memory"), CEILING: ("#2ca02c", "oracle rules (upper bound)")}
 ABLATION_ROWS = (
@@ -234,6 +237,8 @@ ABLATION_ROWS = (
     "no-folding",
     "no-episodic",
 )
+# The switches of outcomes in hindsight and of probes, in a figure of their own.
+LOOP_ROWS = ("no-hindsight", "inferred-hindsight", "no-probes")
 WINDOW = 20
 MAX_LINES = 6  # learners in one panel, besides the two reference bands
 
@@ -365,9 +370,11 @@ def write_plots(results: Sequence[dict[str, Any]], folder: Path, stem: str) -> l
     figures = {"learning": rows}
     if len(rows) > MAX_LINES:  # the ablations get a figure of their own, beside the full system
         figures = {
-            "learning": [c for c in rows if c not in ABLATION_ROWS],
+            "learning": [c for c in rows if c not in (*ABLATION_ROWS, *LOOP_ROWS)],
             "ablations": [c for c in ("physmem", *ABLATION_ROWS) if c in rows],
+            "hindsight": [c for c in ("physmem", *LOOP_ROWS) if c in rows],
         }
+        figures = {name: shown for name, shown in figures.items() if len(shown) > 1}
     for name, rows in figures.items():
         figure = _learning(results, levels, rows, plt)
         path = folder / f"{stem}-{name}.png"
