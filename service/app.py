@@ -17,6 +17,7 @@ from sqlalchemy.exc import IntegrityError
 
 from service import __version__
 from service.api import (
+    console,
     experiences,
     handlers,
     health,
@@ -156,6 +157,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         transfer.router,
         keys.router,
         landing.router,
+        console.router,
     ):
         app.include_router(router)
     handlers.install(app)

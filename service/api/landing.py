@@ -19,7 +19,7 @@ _PAGE = f"""<!doctype html>
 <li><a href="docs">/docs</a>: the API, to read and try (Authorize with an API key)</li>
 <li><a href="healthz">/healthz</a>: liveness</li>
 <li><a href="readyz">/readyz</a>: readiness (database reachable, schema at head)</li>
-<li><a href="console">/console</a>: the operator console (not there yet)</li>
+<li><a href="console">/console</a>: the operator console (paste an operator key)</li>
 </ul>
 </body>
 </html>

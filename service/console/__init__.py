@@ -1,0 +1,1 @@
+"""The operator console: static files served at /console, talking to the public REST API."""

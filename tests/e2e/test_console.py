@@ -1,0 +1,371 @@
+"""The operator console in a real headless Chromium against a real `physmem serve` on loopback.
+
+It uses the system's Chromium (Debian's `chromium` package) through Playwright, never a
+downloaded browser, and skips when either is missing. Each test writes a screenshot of its view
+to docs/console/."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+
+from tests.conftest import ADMIN
+from tests.e2e.server import Server
+
+sync_api = pytest.importorskip(
+    "playwright.sync_api", reason="the playwright module is not installed (pip install playwright)"
+)
+
+
+def _chromium() -> str | None:
+    named = os.environ.get("PHYSMEM_CHROMIUM")
+    if named and Path(named).exists():
+        return named
+    if Path("/usr/bin/chromium").exists():
+        return "/usr/bin/chromium"
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+CHROMIUM = _chromium()
+pytestmark = pytest.mark.skipif(
+    CHROMIUM is None, reason="no Chromium binary (apt-get install -y chromium)"
+)
+
+SHOTS = Path(__file__).resolve().parents[2] / "docs" / "console"
+STEP_MS = 5000
+SPACE = "lab"
+
+
+class Seeded:
+    def __init__(self, url: str, operator: str, robot: str, rules: list[str]) -> None:
+        self.url = url
+        self.operator = operator
+        self.robot = robot
+        self.rules = rules
+
+    def http(self, key: str = ADMIN) -> httpx.Client:
+        return httpx.Client(
+            base_url=self.url, headers={"Authorization": f"Bearer {key}"}, timeout=10
+        )
+
+    def rule(self, rule_id: str) -> tuple[dict[str, Any], str]:
+        with self.http() as http:
+            response = http.get(f"/v1/spaces/{SPACE}/principles/{rule_id}")
+        assert response.status_code == 200, response.text
+        return response.json(), response.headers["ETag"]
+
+
+def _experience(episode: int, step: int, blocked: bool) -> dict[str, Any]:
+    return {
+        "client_id": f"e{episode}-{step}",
+        "episode": str(episode),
+        "step": step,
+        "action": {"type": "insert", "args": {"color": "blue"}, "text": "insert blue"},
+        "outcome": {"success": not blocked},
+        "symbolic_state": {"target_blocked_by_colors": ["green"] if blocked else []},
+    }
+
+
+def _seed(url: str) -> Seeded:
+    with httpx.Client(
+        base_url=url, headers={"Authorization": f"Bearer {ADMIN}"}, timeout=30
+    ) as http:
+        task = {"name": SPACE, "description": "brick insertion", "actions": ["insert", "pick"]}
+        assert http.post("/v1/spaces", json={"name": SPACE, "task": task}).status_code == 201
+        keys = [
+            http.post("/v1/keys", json={"role": role, "name": f"{role}-1"}).json()["key"]
+            for role in ("operator", "robot")
+        ]
+        rules = []
+        drafts = [
+            ("AVOID", "insert", {"key": "target_blocked_by_colors", "op": "nonempty"}, "failure"),
+            (
+                "PREFER",
+                "insert",
+                {"all": [{"key": "progress", "op": "ge", "value": 0.5}]},
+                "success",
+            ),
+            ("AVOID", "pick", {"key": "holding", "op": "eq", "value": True}, "failure"),
+        ]
+        for n, (kind, action, when, expect) in enumerate(drafts):
+            body = {
+                "type": kind,
+                "statement": f"Rule {n}: {kind.lower()} {action} in this state.",
+                "actions": [action],
+                "when": when,
+                "expect": expect,
+                "confidence": 0.9 - n * 0.2,
+            }
+            response = http.post(f"/v1/spaces/{SPACE}/principles", json=body)
+            assert response.status_code == 201, response.text
+            rules.append(response.json()["id"])
+        hypothesis = {
+            "type": "AVOID",
+            "statement": "Picking a brick twice in a row does not help.",
+            "actions": ["pick"],
+            "expect": "failure",
+        }
+        assert http.post(f"/v1/spaces/{SPACE}/hypotheses", json=hypothesis).status_code == 201
+        for episode in range(1, 5):
+            batch = [_experience(episode, step, step % 2 == 0) for step in range(3)]
+            response = http.post(f"/v1/spaces/{SPACE}/experiences", json={"experiences": batch})
+            assert response.status_code in (200, 201), response.text
+            end = http.post(
+                f"/v1/spaces/{SPACE}/episodes/{episode}/end", json={"success": episode > 2}
+            )
+            assert end.status_code == 200, end.text
+    return Seeded(url, keys[0], keys[1], rules)
+
+
+@pytest.fixture(scope="module")
+def seeded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Seeded]:
+    folder = tmp_path_factory.mktemp("console")
+    server = Server(
+        f"sqlite:///{folder / 'console.db'}",
+        folder,
+        ADMIN,
+        {"PHYSMEM_SCHEDULER": "false", "PHYSMEM_RATE_LIMIT_PER_SECOND": "0"},
+    ).start()
+    try:
+        yield _seed(server.url)
+    finally:
+        server.stop()
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    with sync_api.sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=CHROMIUM, headless=True)
+        yield launched
+        launched.close()
+
+
+@pytest.fixture
+def page(browser: Any, seeded: Seeded) -> Iterator[Any]:
+    context = browser.new_context(viewport={"width": 1280, "height": 800}, accept_downloads=True)
+    opened = context.new_page()
+    opened.set_default_timeout(STEP_MS)
+    urls: list[str] = []
+    errors: list[str] = []
+    opened.on("request", lambda request: urls.append(request.url))
+    opened.on("pageerror", lambda error: errors.append(str(error)))
+    yield opened
+    context.close()
+    # The key travels in a header only, never in an address.
+    leaked = [u for u in urls if seeded.operator in u or seeded.robot in u or ADMIN in u]
+    assert not leaked
+    assert not errors
+
+
+def _sign_in(page: Any, seeded: Seeded, key: str) -> None:
+    page.goto(seeded.url + "/console")
+    page.get_by_label("API key").fill(key)
+    page.get_by_role("button", name="Sign in").click()
+
+
+def _shot(page: Any, name: str) -> None:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / f"{name}.png"))
+
+
+def _row(page: Any, rule_id: str) -> Any:
+    return page.locator(f'tr[data-rule="{rule_id}"]')
+
+
+def test_a_robot_key_is_refused(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, "not-a-key")
+    sync_api.expect(page.locator("#signin-error")).to_contain_text("not recognised")
+    _sign_in(page, seeded, seeded.robot)
+    sync_api.expect(page.locator("#signin-error")).to_contain_text("Refused")
+    sync_api.expect(page.locator("#app")).to_be_hidden()
+    assert page.evaluate("sessionStorage.getItem('physmem.key')") is None
+    _shot(page, "signin-refused")
+
+
+def test_list_edit_and_resolve_a_conflict(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, seeded.operator)
+    sync_api.expect(page.locator("#whoami")).to_have_text("signed in as operator")
+    assert page.evaluate("sessionStorage.getItem('physmem.key')") == seeded.operator
+    for rule_id in seeded.rules:
+        sync_api.expect(_row(page, rule_id)).to_be_visible()
+    first = _row(page, seeded.rules[0])
+    sync_api.expect(first).to_contain_text("insert when target_blocked_by_colors is not empty")
+    sync_api.expect(first).to_contain_text("90%")
+    _shot(page, "principles")
+
+    # A plain edit.
+    first.get_by_role("button", name="Edit").click()
+    page.get_by_label("Statement").fill("Never insert into a blocked slot.")
+    page.get_by_label("Importance (0 to 1)").fill("0.7")
+    page.get_by_role("button", name="Save", exact=True).click()
+    sync_api.expect(first).to_contain_text("Never insert into a blocked slot.")
+    rule, _ = seeded.rule(seeded.rules[0])
+    assert (rule["statement"], rule["importance"]) == ("Never insert into a blocked slot.", 0.7)
+
+    # Someone else edits behind the page's back; the page's save is refused, then overwrites.
+    first.get_by_role("button", name="Edit").click()
+    page.get_by_label("Statement").fill("Mine: clear the slot first.")
+    _, etag = seeded.rule(seeded.rules[0])
+    with seeded.http(seeded.operator) as http:
+        theirs = http.patch(
+            f"/v1/spaces/{SPACE}/principles/{seeded.rules[0]}",
+            json={"statement": "Theirs: wait for the slot."},
+            headers={"If-Match": etag},
+        )
+    assert theirs.status_code == 200, theirs.text
+    page.get_by_role("button", name="Save", exact=True).click()
+    detail = page.locator("#rule-detail")
+    sync_api.expect(detail).to_contain_text("412")
+    sync_api.expect(detail.locator("td.theirs").first).to_have_text("Theirs: wait for the slot.")
+    sync_api.expect(detail.locator("td.mine").first).to_have_text("Mine: clear the slot first.")
+    _shot(page, "conflict")
+    page.get_by_role("button", name="Overwrite with mine").click()
+    sync_api.expect(first).to_contain_text("Mine: clear the slot first.")
+    assert seeded.rule(seeded.rules[0])[0]["statement"] == "Mine: clear the slot first."
+
+    # And once more, keeping theirs.
+    first.get_by_role("button", name="Edit").click()
+    page.get_by_label("Statement").fill("Mine again.")
+    _, etag = seeded.rule(seeded.rules[0])
+    with seeded.http(seeded.operator) as http:
+        http.patch(
+            f"/v1/spaces/{SPACE}/principles/{seeded.rules[0]}",
+            json={"statement": "Theirs again."},
+            headers={"If-Match": etag},
+        )
+    page.get_by_role("button", name="Save", exact=True).click()
+    page.get_by_role("button", name="Take theirs").click()
+    sync_api.expect(first).to_contain_text("Theirs again.")
+    assert seeded.rule(seeded.rules[0])[0]["statement"] == "Theirs again."
+
+
+def test_pin_retire_restore_and_history(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, seeded.operator)
+    row = _row(page, seeded.rules[1])
+    row.get_by_role("button", name="Pin").click()
+    sync_api.expect(row).to_contain_text("active, pinned")
+    assert seeded.rule(seeded.rules[1])[0]["pinned"] is True
+    row.get_by_role("button", name="Retire").click()
+    sync_api.expect(row.get_by_role("button", name="Restore")).to_be_visible()
+    assert seeded.rule(seeded.rules[1])[0]["status"] == "retired"
+    row.get_by_role("button", name="Restore").click()
+    sync_api.expect(row.get_by_role("button", name="Retire")).to_be_visible()
+    assert seeded.rule(seeded.rules[1])[0]["status"] == "active"
+
+    page.locator("#p-status").select_option("active")
+    page.get_by_role("button", name="Apply").click()
+    sync_api.expect(row).to_be_visible()
+
+    row.get_by_role("button", name="History").click()
+    history = page.locator("#rule-detail ol.history")
+    sync_api.expect(history.locator("li.change")).to_have_count(4)
+    sync_api.expect(history).to_contain_text("status: ")
+    sync_api.expect(history.locator("ins", has_text="retired").first).to_be_visible()
+    sync_api.expect(history).to_contain_text(" by ")
+    _shot(page, "history")
+
+    delete = _row(page, seeded.rules[2]).get_by_role("button", name="Delete")
+    delete.click()
+    page.get_by_role("button", name="Confirm delete").click()
+    sync_api.expect(_row(page, seeded.rules[2])).to_have_count(0)
+    with seeded.http() as http:
+        gone = http.get(f"/v1/spaces/{SPACE}/principles/{seeded.rules[2]}")
+    assert gone.status_code == 404
+
+
+def test_import_and_export(page: Any, seeded: Seeded, tmp_path: Path) -> None:
+    prior = tmp_path / "prior.json"
+    statement = "Imported: reorient a lying brick before inserting it."
+    prior.write_text(
+        json.dumps(
+            {
+                "principles": [
+                    {
+                        "type": "PREFER",
+                        "statement": statement,
+                        "actions": ["reorient"],
+                        "expect": "success",
+                    }
+                ],
+                "hypotheses": [],
+            }
+        )
+    )
+    _sign_in(page, seeded, seeded.operator)
+    page.get_by_role("tab", name="Import / export").click()
+    page.get_by_label("Import a file").set_input_files(str(prior))
+    page.get_by_role("button", name="Import", exact=True).click()
+    result = page.locator("#transfer-result")
+    sync_api.expect(result).to_contain_text("Imported 1 principle(s)")
+    _shot(page, "import")
+    with seeded.http() as http:
+        listed = http.get(f"/v1/spaces/{SPACE}/principles", params={"limit": 500}).json()
+    assert statement in [r["statement"] for r in listed["items"]]
+
+    with page.expect_download() as download:
+        page.get_by_role("button", name="Export this space").click()
+    exported = json.loads(Path(download.value.path()).read_text())
+    assert statement in [r["statement"] for r in exported["principles"]]
+
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"principles": [{"type": "NOPE", "statement": "x"}]}))
+    page.get_by_label("Import a file").set_input_files(str(bad))
+    page.get_by_role("button", name="Import", exact=True).click()
+    sync_api.expect(result).to_contain_text("Import refused: ")
+
+
+def test_a_bad_config_value_shows_its_422(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, seeded.operator)
+    page.get_by_role("tab", name="Config").click()
+    n_max = page.get_by_label("n max", exact=True)
+    sync_api.expect(n_max).to_have_value("3000")
+    n_max.fill("1")
+    page.get_by_role("button", name="Save config").click()
+    sync_api.expect(page.locator("#config-error")).to_contain_text("n_max")
+    sync_api.expect(page.locator("#cfg-n_max-error")).to_contain_text("10")
+    _shot(page, "config-422")
+    with seeded.http() as http:
+        assert http.get(f"/v1/spaces/{SPACE}").json()["config"]["n_max"] == 3000
+
+    n_max.fill("2500")
+    page.get_by_role("button", name="Save config").click()
+    sync_api.expect(page.locator("#status")).to_contain_text("Config saved: n_max")
+    with seeded.http() as http:
+        assert http.get(f"/v1/spaces/{SPACE}").json()["config"]["n_max"] == 2500
+
+
+def test_hypotheses_episodes_curves_and_keys(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, ADMIN)
+    sync_api.expect(page.locator("#whoami")).to_have_text("signed in as admin")
+    # Keyboard: the tabs are reachable and the arrow keys move between them.
+    page.get_by_role("tab", name="Principles").focus()
+    page.keyboard.press("ArrowRight")
+    sync_api.expect(page.get_by_role("tab", name="Hypotheses")).to_be_focused()
+    hypotheses = page.locator("#hypotheses-list")
+    sync_api.expect(hypotheses).to_contain_text("Picking a brick twice in a row does not help.")
+    _shot(page, "hypotheses")
+
+    page.get_by_role("tab", name="Episodes").click()
+    episodes = page.locator("#episodes-list")
+    sync_api.expect(episodes).to_contain_text("Episode 4")
+    sync_api.expect(episodes.locator("td.bad").first).to_be_visible()
+    _shot(page, "episodes")
+
+    page.get_by_role("tab", name="Curves").click()
+    sync_api.expect(page.locator("#curves svg polyline")).to_have_count(2)
+    sync_api.expect(page.locator("#curves")).to_contain_text("over 4 episodes")
+    _shot(page, "curves")
+
+    page.get_by_role("tab", name="Keys").click()
+    keys = page.locator("#keys-list")
+    sync_api.expect(keys).to_contain_text("operator-1")
+    sync_api.expect(keys).to_contain_text("robot-1")
+    assert seeded.operator not in keys.inner_text()
+    _shot(page, "keys")
