@@ -36,6 +36,22 @@ else
   echo "################################################################" >&2
 fi
 
+# The console's browser tests drive the system's Chromium (never a downloaded one); they skip
+# without it, so a failed install is loud but not fatal.
+if [ ! -x /usr/bin/chromium ] && command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+  echo "physmem: installing Chromium for the console tests (apt-get install -y chromium)" >&2
+  if ! { apt-get install -y chromium >/dev/null 2>&1 \
+      || { apt-get update >/dev/null 2>&1 && apt-get install -y chromium >/dev/null 2>&1; }; }; then
+    echo "################################################################" >&2
+    echo "# physmem: COULD NOT INSTALL CHROMIUM: the console tests SKIP  #" >&2
+    echo "################################################################" >&2
+  fi
+elif [ ! -x /usr/bin/chromium ]; then
+  echo "################################################################" >&2
+  echo "# physmem: NO CHROMIUM (/usr/bin/chromium): console tests SKIP #" >&2
+  echo "################################################################" >&2
+fi
+
 .venv/bin/ruff check service clients migrations tests bench sim_harness
 .venv/bin/mypy
 # pytest exits 5 when it collects nothing; set -e turns that into a failure too.

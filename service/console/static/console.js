@@ -533,6 +533,7 @@ async function loadConfig() {
       input = el("textarea", { id, name, rows: 2, "data-json": "yes" });
       input.value = JSON.stringify(value);
     }
+    input.setAttribute("aria-describedby", `${id}-error`);
     return el("div", { class: "field" },
       el("label", { for: id, text: name.replaceAll("_", " ") }), input,
       el("span", { class: "error field-error", id: `${id}-error` }));
@@ -559,6 +560,7 @@ function readConfigForm() {
 async function saveConfig(event) {
   event.preventDefault();
   for (const node of document.querySelectorAll(".field-error")) node.textContent = "";
+  for (const node of document.querySelectorAll("[aria-invalid]")) node.removeAttribute("aria-invalid");
   let patch;
   try { patch = readConfigForm(); } catch (error) {
     $("config-error").textContent = error.message;
@@ -578,11 +580,16 @@ async function saveConfig(event) {
     ? "The space changed since it was read; the form now shows what is stored."
     : errorText(result);
   if (Array.isArray(result.data.detail)) {
+    let first = null;
     for (const e of result.data.detail) {
       const field = (e.loc || []).find((part) => part in state.config.values);
       const slot = field && $(`cfg-${field}-error`);
-      if (slot) slot.textContent = e.msg;
+      if (!slot) continue;
+      slot.textContent = e.msg;
+      $(`cfg-${field}`).setAttribute("aria-invalid", "true");
+      first = first ?? $(`cfg-${field}`);
     }
+    if (first) first.focus();
   }
   if (result.status === 412) {
     const message = $("config-error").textContent;
