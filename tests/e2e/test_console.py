@@ -106,6 +106,15 @@ def _seed(url: str) -> Seeded:
             response = http.post(f"/v1/spaces/{SPACE}/principles", json=body)
             assert response.status_code == 201, response.text
             rules.append(response.json()["id"])
+        for statement, action in [
+            ("Grip the peg from its side, never its top.", "grasp"),
+            ("Slow approach speeds keep towers standing.", "approach"),
+            ("Check the gripper is empty before a pick.", "open"),
+            ("Lift pieces clear of the board when moving them.", "lift"),
+        ]:
+            body = {"type": "GENERAL", "statement": statement, "actions": [action]}
+            response = http.post(f"/v1/spaces/{SPACE}/principles", json=body)
+            assert response.status_code == 201, response.text
         hypothesis = {
             "type": "AVOID",
             "statement": "Picking a brick twice in a row does not help.",
@@ -369,3 +378,35 @@ def test_hypotheses_episodes_curves_and_keys(page: Any, seeded: Seeded) -> None:
     sync_api.expect(keys).to_contain_text("robot-1")
     assert seeded.operator not in keys.inner_text()
     _shot(page, "keys")
+
+
+def test_principles_are_filtered_and_paged_by_the_service(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, seeded.operator)
+    rows = page.locator("#principles-list tbody tr")
+    page.get_by_label("Action type").fill("grasp")
+    page.get_by_role("button", name="Apply").click()
+    sync_api.expect(rows).to_have_count(1)
+    sync_api.expect(rows).to_contain_text("Grip the peg")
+
+    page.get_by_label("Action type").fill("")
+    page.get_by_label("Per page").select_option("5")
+    page.get_by_role("button", name="Apply").click()
+    sync_api.expect(rows).to_have_count(5)
+    sync_api.expect(page.get_by_role("button", name="Previous page")).to_be_disabled()
+    first_page = {rows.nth(i).get_attribute("data-rule") for i in range(5)}
+    page.get_by_role("button", name="Next page").click()
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 2")
+    second_page = {rows.nth(i).get_attribute("data-rule") for i in range(rows.count())}
+    assert second_page
+    assert not first_page & second_page
+    page.get_by_role("button", name="Previous page").click()
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 1")
+    assert {rows.nth(i).get_attribute("data-rule") for i in range(5)} == first_page
+
+    page.get_by_label("Sort by").select_option("contradict")
+    page.get_by_label("Sort by").select_option("confidence")
+    shown = [
+        float(t.rstrip("%"))
+        for t in page.locator("#principles-list .bar-wrap .num").all_inner_texts()
+    ]
+    assert shown == sorted(shown, reverse=True)

@@ -175,6 +175,7 @@ function signOut() {
 
 function show(view) {
   state.view = view;
+  say("");
   for (const tab of document.querySelectorAll("[role=tab]")) {
     tab.setAttribute("aria-selected", String(tab.dataset.view === view));
   }
@@ -206,8 +207,9 @@ async function loadPrinciples(cursor, reset = false) {
   p.items = result.data.items;
   p.next = result.data.next_cursor;
   $("p-next").disabled = !p.next;
+  $("p-prev").disabled = p.cursors.length < 2;
   renderPrinciples();
-  say(`${p.items.length} principle(s) on this page`);
+  say(`${p.items.length} principle(s) on page ${p.cursors.length}`);
 }
 
 function sorted(items) {
@@ -446,7 +448,7 @@ async function loadEpisodes(cursor) {
   }
   $("episodes-list").replaceChildren(rows.length
     ? table(["Step", "Action", "Outcome", "Eventual", "rho", "Surprise", "Folded"], rows,
-      "Experiences, newest first")
+      "Experiences by episode")
     : el("p", { text: "No experiences." }));
 }
 
@@ -671,6 +673,10 @@ function wire() {
   });
   $("p-sort").addEventListener("change", renderPrinciples);
   $("p-first").addEventListener("click", () => loadPrinciples(null, true));
+  $("p-prev").addEventListener("click", () => {
+    state.principles.cursors.pop();
+    reloadPage();
+  });
   $("p-next").addEventListener("click", () => {
     state.principles.cursors.push(state.principles.next);
     loadPrinciples(state.principles.next);
