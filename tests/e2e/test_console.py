@@ -115,6 +115,10 @@ def _seed(url: str) -> Seeded:
             body = {"type": "GENERAL", "statement": statement, "actions": [action]}
             response = http.post(f"/v1/spaces/{SPACE}/principles", json=body)
             assert response.status_code == 201, response.text
+        yard = {"name": "yard", "task": {"name": "yard", "description": "ball navigation"}}
+        assert http.post("/v1/spaces", json=yard).status_code == 201
+        only = {"type": "AVOID", "statement": "Do not roll the ball uphill.", "actions": ["roll"]}
+        assert http.post("/v1/spaces/yard/principles", json=only).status_code == 201
         hypothesis = {
             "type": "AVOID",
             "statement": "Picking a brick twice in a row does not help.",
@@ -410,3 +414,35 @@ def test_principles_are_filtered_and_paged_by_the_service(page: Any, seeded: See
         for t in page.locator("#principles-list .bar-wrap .num").all_inner_texts()
     ]
     assert shown == sorted(shown, reverse=True)
+
+
+def test_spaces_session_and_labels(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, seeded.operator)
+    rows = page.locator("#principles-list tbody tr")
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 1")
+    page.get_by_label("Space", exact=True).select_option("yard")
+    sync_api.expect(rows).to_have_count(1)
+    sync_api.expect(rows).to_contain_text("Do not roll the ball uphill.")
+
+    # A reload keeps the tab signed in and on its space; signing out forgets the key.
+    page.reload()
+    sync_api.expect(page.locator("#whoami")).to_have_text("signed in as operator")
+    sync_api.expect(page.get_by_label("Space", exact=True)).to_have_value("yard")
+    sync_api.expect(rows).to_have_count(1)
+
+    # Every control has a label, and focus is visible.
+    for view in ["Principles", "Episodes", "Config", "Import / export"]:
+        page.get_by_role("tab", name=view).click()
+        unlabelled = page.evaluate(
+            """() => [...document.querySelectorAll('input, select, textarea')]
+                .filter((c) => c.offsetParent !== null && c.labels.length === 0)
+                .map((c) => c.id || c.name)"""
+        )
+        assert unlabelled == [], (view, unlabelled)
+    page.keyboard.press("Tab")
+    outline = page.evaluate("getComputedStyle(document.activeElement).outlineStyle")
+    assert outline == "solid"
+
+    page.get_by_role("button", name="Sign out").click()
+    sync_api.expect(page.get_by_label("API key")).to_be_visible()
+    assert page.evaluate("sessionStorage.getItem('physmem.key')") is None
