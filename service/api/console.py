@@ -16,6 +16,7 @@ router = APIRouter(include_in_schema=False)
 _ASSETS: Final = {
     "index.html": "text/html; charset=utf-8",
     "console.js": "text/javascript; charset=utf-8",
+    "predicate.js": "text/javascript; charset=utf-8",
     "console.css": "text/css; charset=utf-8",
 }
 # Same-origin scripts and styles only: no inline script, nothing from another host, no framing.

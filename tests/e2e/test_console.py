@@ -6,6 +6,8 @@ to docs/console/."""
 
 from __future__ import annotations
 
+import base64
+import io
 import json
 import os
 import shutil
@@ -15,6 +17,7 @@ from typing import Any
 
 import httpx
 import pytest
+from PIL import Image
 
 from tests.conftest import ADMIN
 from tests.e2e.server import Server
@@ -62,13 +65,22 @@ class Seeded:
         return response.json(), response.headers["ETag"]
 
 
-def _experience(episode: int, step: int, blocked: bool) -> dict[str, Any]:
+def _png() -> str:
+    image = Image.new("RGB", (32, 32), (200, 60, 40))
+    buffer = io.BytesIO()
+    image.save(buffer, format="PNG")
+    return base64.b64encode(buffer.getvalue()).decode()
+
+
+def _experience(
+    episode: int, step: int, blocked: bool, success: bool | None = None
+) -> dict[str, Any]:
     return {
         "client_id": f"e{episode}-{step}",
         "episode": str(episode),
         "step": step,
         "action": {"type": "insert", "args": {"color": "blue"}, "text": "insert blue"},
-        "outcome": {"success": not blocked},
+        "outcome": {"success": not blocked if success is None else success},
         "symbolic_state": {"target_blocked_by_colors": ["green"] if blocked else []},
     }
 
@@ -128,6 +140,10 @@ def _seed(url: str) -> Seeded:
         assert http.post(f"/v1/spaces/{SPACE}/hypotheses", json=hypothesis).status_code == 201
         for episode in range(1, 5):
             batch = [_experience(episode, step, step % 2 == 0) for step in range(3)]
+            if episode == 4:  # a blocked insert that went in: against the first rule
+                batch.append(_experience(episode, 3, True, success=True))
+                frame = {"role": "before", "data": _png(), "media_type": "image/png"}
+                batch[0]["observation"] = {"keyframes": [frame]}
             response = http.post(f"/v1/spaces/{SPACE}/experiences", json={"experiences": batch})
             assert response.status_code in (200, 201), response.text
             end = http.post(
@@ -446,3 +462,38 @@ def test_spaces_session_and_labels(page: Any, seeded: Seeded) -> None:
     page.get_by_role("button", name="Sign out").click()
     sync_api.expect(page.get_by_label("API key")).to_be_visible()
     assert page.evaluate("sessionStorage.getItem('physmem.key')") is None
+
+
+def test_evidence_of_a_rule_with_its_keyframes(page: Any, seeded: Seeded) -> None:
+    _sign_in(page, seeded, seeded.operator)
+    _row(page, seeded.rules[0]).get_by_role("button", name="Evidence").click()
+    evidence = page.locator("#rule-detail")
+    sync_api.expect(evidence).to_contain_text("9 of 13 experience(s) read match")
+    sync_api.expect(evidence).to_contain_text("8 support, 1 contradict")
+    sync_api.expect(evidence.locator("td.against")).to_have_count(1)
+    thumb = evidence.locator("img.thumb")
+    sync_api.expect(thumb).to_have_count(1)
+    page.wait_for_function(
+        "() => document.querySelector('img.thumb').naturalWidth === 32", timeout=STEP_MS
+    )
+    thumb.scroll_into_view_if_needed()
+    _shot(page, "evidence")
+
+    page.get_by_role("tab", name="Hypotheses").click()
+    page.get_by_role("button", name="Evidence").click()
+    sync_api.expect(page.locator("#hypothesis-detail")).to_contain_text("No stored experience")
+
+
+def test_the_page_evaluates_rules_as_the_service_does(page: Any, seeded: Seeded) -> None:
+    vectors = json.loads((Path(__file__).parents[1] / "data" / "predicates.json").read_text())
+    page.goto(seeded.url + "/console/")
+    wrong = page.evaluate(
+        """async (vectors) => {
+            const { holds } = await import("./predicate.js");
+            return vectors.valid
+                .filter((c) => holds(c.when, vectors.state) !== c.expect)
+                .map((c) => c.name);
+        }""",
+        vectors,
+    )
+    assert wrong == []

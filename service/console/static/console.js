@@ -1,6 +1,8 @@
 // The operator console: every byte it shows comes from the public REST API with the pasted key.
 // The key lives in sessionStorage and travels only in the Authorization header.
 
+import { matches } from "./predicate.js";
+
 const KEY = "physmem.key";
 const SPACE = "physmem.space";
 const $ = (id) => document.getElementById(id);
@@ -104,7 +106,9 @@ function wrapped(p) {
 function ruleWhen(rule) {
   const actions = rule.actions && rule.actions.length ? rule.actions.join(", ") : "any action";
   const expect = rule.expect ? ` → expect ${rule.expect}` : "";
-  return `${actions} when ${predicateText(rule.when)}${expect}`;
+  const state = rule.when && Object.keys(rule.when).length
+    ? `when ${predicateText(rule.when)}` : "in any state";
+  return `${actions} ${state}${expect}`;
 }
 
 function bar(value, label) {
@@ -241,6 +245,7 @@ function renderPrinciples() {
         : el("button", { type: "button", onclick: () => change(rule.id, { status: "retired" }),
           text: "Retire" }),
       el("button", { type: "button", onclick: () => openHistory(rule.id), text: "History" }),
+      el("button", { type: "button", onclick: () => openEvidence(rule.id), text: "Evidence" }),
       el("button", { type: "button", class: "danger", onclick: (e) => remove(rule.id, e.target),
         text: "Delete" }))));
   $("principles-list").replaceChildren(rows.length
@@ -284,7 +289,7 @@ function reloadPage() {
 }
 
 function detail(title, ...body) {
-  const panel = $("rule-detail");
+  const panel = $(state.view === "hypotheses" ? "hypothesis-detail" : "rule-detail");
   panel.replaceChildren(el("h3", { text: title }), ...body,
     el("button", { type: "button", onclick: () => panel.replaceChildren(), text: "Close" }));
   panel.focus();
@@ -405,6 +410,67 @@ async function openHistory(id) {
   detail(`History of ${id}`, el("ol", { class: "history" }, entries));
 }
 
+// The experience stream is bounded by the space's n_max, so reading it through in pages of
+// 500 (filtered by the rule's actions on the service) is how a rule's evidence is found.
+const EVIDENCE_PAGES = 20;
+
+async function openEvidence(id, tier = "principles") {
+  const base = await api("GET", spacePath(`/${tier}/${encodeURIComponent(id)}`));
+  if (!base.ok) return say(`Could not read ${id}: ${errorText(base)}`);
+  const rule = base.data;
+  const counted = new Set(rule.evidence_ids);
+  const found = [];
+  let scanned = 0;
+  for (const type of rule.actions.length ? rule.actions : [null]) {
+    let cursor = null;
+    for (let page = 0; page < EVIDENCE_PAGES; page++) {
+      const result = await api("GET", spacePath("/experiences") + query({ action_type: type, limit: 500, cursor }));
+      if (!result.ok) return say(`Could not list experiences: ${errorText(result)}`);
+      scanned += result.data.items.length;
+      found.push(...result.data.items.filter((e) => matches(rule, e)));
+      cursor = result.data.next_cursor;
+      if (!cursor) break;
+    }
+  }
+  const verdict = (e) => {
+    if (!rule.expect) return "matches";
+    return e.eventual_success === (rule.expect === "success") ? "supports" : "contradicts";
+  };
+  const rows = found.map((e) => el("tr", { "data-experience": e.id },
+    el("td", { text: e.episode }), el("td", { class: "num", text: e.step ?? "" }),
+    el("td", { text: e.action.text || e.action.type }),
+    el("td", { text: e.outcome.success ? "success" : "failure" }),
+    el("td", { text: e.eventual_success ? "success" : "failure" }),
+    el("td", { class: verdict(e) === "contradicts" ? "against" : "for", text: verdict(e) }),
+    el("td", { text: counted.has(e.id) ? "yes" : "" }),
+    el("td", { class: "frames" }, thumbnails(e))));
+  const against = found.filter((e) => verdict(e) === "contradicts").length;
+  detail(`Evidence for ${id}`,
+    el("p", { text: `${ruleWhen(rule)}. ${found.length} of ${scanned} experience(s) read match: ` +
+      `${found.length - against} ${rule.expect ? "support" : "match"}, ${against} contradict.` }),
+    rows.length
+      ? table(["Episode", "Step", "Action", "Outcome", "Eventual", "Verdict", "In its evidence",
+        "Keyframes"], rows)
+      : el("p", { text: "No stored experience matches this rule." }));
+}
+
+function thumbnails(experience) {
+  const frames = (experience.observation && experience.observation.keyframes) || [];
+  return frames.map((frame) => {
+    const label = `${frame.role} frame of episode ${experience.episode}, step ${experience.step ?? ""}`;
+    if (!frame.uri || !frame.uri.startsWith("/v1/")) {
+      return el("span", { class: "frame-link", title: frame.uri || "", text: frame.role });
+    }
+    // Stored frames need the key, which an <img src> cannot send: fetch, then show the blob.
+    const image = el("img", { alt: label, width: 64, height: 64, class: "thumb" });
+    fetch(frame.uri, { headers: { Authorization: `Bearer ${sessionStorage.getItem(KEY)}` } })
+      .then((response) => (response.ok ? response.blob() : null))
+      .then((blob) => { if (blob) image.src = URL.createObjectURL(blob); })
+      .catch(() => { image.alt = `${label} (not loaded)`; });
+    return image;
+  });
+}
+
 async function loadHypotheses(cursor) {
   const result = await api("GET", spacePath("/hypotheses") + query({ status: "testing", limit: 50, cursor }));
   if (!result.ok) return say(`Could not list hypotheses: ${errorText(result)}`);
@@ -414,9 +480,11 @@ async function loadHypotheses(cursor) {
     el("td", { text: h.type }), el("td", { text: h.statement }), el("td", { text: ruleWhen(h) }),
     el("td", {}, bar(h.confidence, `confidence of ${h.id}`)),
     el("td", { class: "num for", text: h.support }), el("td", { class: "num against", text: h.contradict }),
-    el("td", { class: "num", text: h.evidence_ids.length })));
+    el("td", { class: "num", text: h.evidence_ids.length }),
+    el("td", {}, el("button", { type: "button", onclick: () => openEvidence(h.id, "hypotheses"),
+      text: "Evidence" }))));
   $("hypotheses-list").replaceChildren(rows.length
-    ? table(["Type", "Statement", "Predicate", "Confidence", "For", "Against", "Evidence"], rows,
+    ? table(["Type", "Statement", "Predicate", "Confidence", "For", "Against", "Evidence", ""], rows,
       "Hypotheses under test")
     : el("p", { text: "No hypotheses under test." }));
 }
