@@ -47,11 +47,15 @@ SPACE = "lab"
 
 
 class Seeded:
-    def __init__(self, url: str, operator: str, robot: str, rules: list[str]) -> None:
+    def __init__(self, url: str, operator: str, robot: str, planner: str, rules: list[str]) -> None:
         self.url = url
         self.operator = operator
         self.robot = robot
+        self.planner = planner
         self.rules = rules
+
+    def secrets(self) -> list[str]:
+        return [ADMIN, self.operator, self.robot, self.planner]
 
     def http(self, key: str = ADMIN) -> httpx.Client:
         return httpx.Client(
@@ -93,7 +97,7 @@ def _seed(url: str) -> Seeded:
         assert http.post("/v1/spaces", json={"name": SPACE, "task": task}).status_code == 201
         keys = [
             http.post("/v1/keys", json={"role": role, "name": f"{role}-1"}).json()["key"]
-            for role in ("operator", "robot")
+            for role in ("operator", "robot", "planner")
         ]
         rules = []
         drafts = [
@@ -150,7 +154,7 @@ def _seed(url: str) -> Seeded:
                 f"/v1/spaces/{SPACE}/episodes/{episode}/end", json={"success": episode > 2}
             )
             assert end.status_code == 200, end.text
-    return Seeded(url, keys[0], keys[1], rules)
+    return Seeded(url, keys[0], keys[1], keys[2], rules)
 
 
 @pytest.fixture(scope="module")
@@ -163,9 +167,12 @@ def seeded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Seeded]:
         {"PHYSMEM_SCHEDULER": "false", "PHYSMEM_RATE_LIMIT_PER_SECOND": "0"},
     ).start()
     try:
-        yield _seed(server.url)
+        seeded = _seed(server.url)
+        yield seeded
     finally:
         server.stop()
+    logged = server.log_path.read_text(errors="replace")
+    assert not [secret for secret in seeded.secrets() if secret in logged]
 
 
 @pytest.fixture(scope="module")
@@ -188,8 +195,7 @@ def page(browser: Any, seeded: Seeded) -> Iterator[Any]:
     yield opened
     context.close()
     # The key travels in a header only, never in an address.
-    leaked = [u for u in urls if seeded.operator in u or seeded.robot in u or ADMIN in u]
-    assert not leaked
+    assert not [u for u in urls if any(secret in u for secret in seeded.secrets())]
     assert not errors
 
 
@@ -216,6 +222,8 @@ def test_a_robot_key_is_refused(page: Any, seeded: Seeded) -> None:
     sync_api.expect(page.locator("#app")).to_be_hidden()
     assert page.evaluate("sessionStorage.getItem('physmem.key')") is None
     _shot(page, "signin-refused")
+    _sign_in(page, seeded, seeded.planner)
+    sync_api.expect(page.locator("#signin-error")).to_contain_text("Refused")
 
 
 def test_list_edit_and_resolve_a_conflict(page: Any, seeded: Seeded) -> None:
@@ -363,6 +371,7 @@ def test_a_bad_config_value_shows_its_422(page: Any, seeded: Seeded) -> None:
     with seeded.http() as http:
         assert http.get(f"/v1/spaces/{SPACE}").json()["config"]["n_max"] == 3000
 
+    sync_api.expect(page.get_by_label("embedder", exact=True)).to_have_value("hashing")
     n_max.fill("2500")
     page.get_by_role("button", name="Save config").click()
     sync_api.expect(page.locator("#status")).to_contain_text("Config saved: n_max")

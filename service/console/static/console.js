@@ -585,6 +585,13 @@ async function loadCurves() {
         "Consolidation reports (latest 20)")));
 }
 
+// The config fields that take one of a few words (openapi.yaml, SpaceConfigPatch).
+const CHOICES = {
+  promotion_test: ["bayes", "wilson"],
+  reflection: ["induction", "openai"],
+  embedder: ["hashing", "minilm"],
+};
+
 async function loadConfig() {
   const result = await api("GET", spacePath());
   if (!result.ok) return say(`Could not read the space: ${errorText(result)}`);
@@ -597,6 +604,10 @@ async function loadConfig() {
       input = el("input", { id, name, type: "checkbox", checked: value });
     } else if (typeof value === "number") {
       input = el("input", { id, name, type: "number", step: "any", value });
+    } else if (CHOICES[name]) {
+      input = el("select", { id, name },
+        CHOICES[name].map((choice) => el("option", { value: choice, selected: choice === value,
+          text: choice })));
     } else if (typeof value === "string") {
       input = el("input", { id, name, type: "text", value });
     } else {
@@ -617,6 +628,7 @@ function readConfigForm() {
     const input = $(`cfg-${name}`);
     let value;
     if (input.type === "checkbox") value = input.checked;
+    else if (input.tagName === "SELECT") value = input.value;
     else if (input.dataset.json) {
       try { value = JSON.parse(input.value); } catch { throw new Error(`${name}: not valid JSON`); }
     } else if (input.type === "number") {
