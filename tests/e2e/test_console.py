@@ -506,3 +506,43 @@ def test_the_page_evaluates_rules_as_the_service_does(page: Any, seeded: Seeded)
         vectors,
     )
     assert wrong == []
+
+
+def test_ten_thousand_principles_are_read_a_page_at_a_time(page: Any, seeded: Seeded) -> None:
+    words = ["red", "blue", "green", "tall", "short", "wide", "narrow", "heavy", "light", "round"]
+    with seeded.http() as http:
+        http.timeout = httpx.Timeout(60)
+        space = {"name": "zbig", "task": {"name": "zbig"}}
+        assert http.post("/v1/spaces", json=space).status_code == 201
+        for start in range(0, 10_000, 2_000):
+            principles = [
+                {
+                    "type": "AVOID",
+                    "statement": f"Avoid a{i} when f{i} reads "
+                    f"{words[i % 10]} {words[i // 10 % 10]} {words[i // 100 % 10]}.",
+                    "actions": [f"a{i}"],
+                    "when": {"key": f"f{i}", "op": "exists"},
+                    "expect": "failure",
+                }
+                for i in range(start, start + 2_000)
+            ]
+            imported = http.post(
+                "/v1/spaces/zbig/import", json={"principles": principles, "hypotheses": []}
+            )
+            assert imported.json()["principles"] == 2_000, imported.text
+    requests: list[str] = []
+    page.on("request", lambda request: requests.append(request.url))
+    _sign_in(page, seeded, seeded.operator)
+    page.get_by_label("Space", exact=True).select_option("zbig")
+    rows = page.locator("#principles-list tbody tr")
+    sync_api.expect(rows).to_have_count(25)
+    page.get_by_role("button", name="Next page").click()
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 2")
+    sync_api.expect(rows).to_have_count(25)
+    page.get_by_label("Action type").fill("a9876")
+    page.get_by_role("button", name="Apply").click()
+    sync_api.expect(rows).to_have_count(1)
+    sync_api.expect(rows).to_contain_text("Avoid a9876")
+    listed = [u for u in requests if "/v1/spaces/zbig/principles" in u]
+    assert listed
+    assert all("limit=25" in u for u in listed)
