@@ -484,7 +484,8 @@ async function loadHypotheses(cursor) {
     el("td", {}, el("button", { type: "button", onclick: () => openEvidence(h.id, "hypotheses"),
       text: "Evidence" }))));
   $("hypotheses-list").replaceChildren(rows.length
-    ? table(["Type", "Statement", "Predicate", "Confidence", "For", "Against", "Evidence", ""], rows,
+    ? table(["Type", "Statement", "Predicate", "Confidence", "For", "Against", "Evidence kept",
+      "Provenance"], rows,
       "Hypotheses under test")
     : el("p", { text: "No hypotheses under test." }));
 }
