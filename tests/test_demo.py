@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 from physmem_client import MemoryClient
+from physmem_client.launcher import local_service
 
 from service.cli import main
 from service.demo.run import HEAVY_HIGH, stale
 from service.demo.world import Box, World, breaks, choose
-from service.launcher import local_service
 
 HEAVY = Box("a", "heavy", fragile=False, color="red")
 LIGHT = Box("b", "light", fragile=False, color="red")

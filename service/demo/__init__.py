@@ -43,7 +43,7 @@ def _service(args: argparse.Namespace) -> Iterator[tuple[str, str]]:
     if args.server:
         yield args.server, args.key
         return
-    from service.launcher import local_service
+    from physmem_client.launcher import local_service
 
     with local_service(database_url=args.database) as running:
         yield running
