@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import socket
 import subprocess
 import sys
 import tempfile
@@ -15,14 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import httpx
+from physmem_client.launcher import free_port
 
 ADMIN = "pm_bench_admin_" + "0" * 20
-
-
-def _port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
 
 
 @contextmanager
@@ -34,7 +28,7 @@ def service(
         yield url, os.environ.get("PHYSMEM_KEY", ADMIN), None
         return
     with tempfile.TemporaryDirectory(prefix="pm-bench-") as tmp:
-        port = _port()
+        port = free_port()
         database = database_url or f"sqlite:///{Path(tmp) / 'bench.db'}"
         log = open(Path(tmp) / "server.log", "wb")  # noqa: SIM115
         process = subprocess.Popen(

@@ -18,7 +18,8 @@ from pathlib import Path
 import httpx
 
 
-def _free_port() -> int:
+def free_port() -> int:
+    """A loopback port nothing listens on now."""
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         return int(probe.getsockname()[1])
@@ -30,7 +31,7 @@ def local_service(
 ) -> Iterator[tuple[str, str]]:
     """Yields (url, admin key) of a fresh service; its folder is removed afterwards."""
     key = "sim-" + secrets.token_urlsafe(24)
-    port = _free_port()
+    port = free_port()
     with tempfile.TemporaryDirectory(prefix="physmem-sim-") as folder:
         env = {
             **os.environ,
