@@ -126,6 +126,12 @@ def _lookup(state: State, key: str) -> tuple[bool, Any]:
     return False, None
 
 
+def value_at(state: State, key: str) -> tuple[bool, Any]:
+    """Whether ``state`` has ``key`` (a dotted key reaches into objects), and its value there:
+    everything a condition on ``key`` looks at."""
+    return _lookup(state, key)
+
+
 def number_at(state: State, key: str) -> float | None:
     """The number that ``lt``, ``le``, ``gt`` and ``ge`` on ``key`` compare, or None when
     the key is absent or its value is not a number (those ops are then false)."""

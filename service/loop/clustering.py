@@ -34,7 +34,9 @@ def cosine_distances(vectors: NDArray[np.float32]) -> NDArray[np.float64]:
     """The condensed matrix of 1 - cosine similarity between the rows."""
     unit = _unit(vectors)
     if np.count_nonzero(unit) < SPARSE_BELOW * unit.size:
-        rows = sparse.csr_matrix(unit)
+        # Columns no row uses add nothing to any product: dropping them first makes the
+        # sparse matrix cheap to build, and keeps the sum over each row's entries in order.
+        rows = sparse.csr_matrix(unit[:, unit.any(axis=0)])
         similarity = np.asarray((rows @ rows.T).todense(), dtype=np.float64)
     else:
         similarity = (unit @ unit.T).astype(np.float64)

@@ -15,18 +15,18 @@ from sqlalchemy.orm import Session
 
 from service.embedding import Embedder, embedder_for
 from service.loop.cycle import Held, Stored
-from service.models import Experience, Rule, Space
+from service.models import Rule, Space
 from service.operations.common import config_of
 from service.operations.rules import record_of, view
 from service.reflection.base import Case, Known
-from service.repositories.experiences import ExperienceRepository
+from service.repositories.experiences import CycleRow, ExperienceRepository
 from service.repositories.rules import RuleRepository
 from service.schemas.space import SpaceConfig
 
 READ_LIMIT = 20_000
 
 
-def _case(row: Experience) -> Case:
+def _case(row: CycleRow) -> Case:
     frames = row.observation.get("keyframes") if isinstance(row.observation, dict) else None
     refs = tuple(
         str(f["ref"]) for f in frames or () if isinstance(f, dict) and isinstance(f.get("ref"), str)

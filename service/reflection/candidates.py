@@ -8,6 +8,7 @@ and how many of those failed.
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -15,7 +16,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from physmem_client.predicates import Matcher, compile_predicate, number_at
+from physmem_client.predicates import Matcher, compile_predicate, number_at, value_at
 from scipy.special import betainc
 
 from service.reflection.base import Case
@@ -252,6 +253,41 @@ def conditions_for(key: str, values: Iterable[Any], column: Column | None) -> li
     return list({condition_key(c): c for c in found}.values())
 
 
+def _group_key(present: bool, value: Any) -> tuple[bool, str, Any]:
+    """Tells apart every two values a condition could tell apart (True, 1 and 1.0 too)."""
+    if isinstance(value, list | dict):
+        return (present, type(value).__name__, json.dumps(value, sort_keys=True, default=repr))
+    return (present, type(value).__name__, value)
+
+
+@dataclass(frozen=True)
+class Groups:
+    """A population's cases grouped by their value at one key: a single condition on the key
+    sees only that value, so it is tested once per group instead of once per case."""
+
+    population: Sequence[Case]
+    codes: NDArray[np.int64]
+    representatives: list[Mapping[str, Any]]
+
+    @classmethod
+    def of(cls, population: Sequence[Case], key: str) -> Groups:
+        slots: dict[tuple[bool, str, Any], int] = {}
+        representatives: list[Mapping[str, Any]] = []
+        codes = np.empty(len(population), dtype=np.int64)
+        for index, case in enumerate(population):
+            found = _group_key(*value_at(case.state, key))
+            slot = slots.get(found)
+            if slot is None:
+                slot = slots[found] = len(representatives)
+                representatives.append(case.state)
+            codes[index] = slot
+        return cls(population, codes, representatives)
+
+    def mask(self, test: Matcher) -> NDArray[np.bool_]:
+        truth = np.fromiter(map(test, self.representatives), np.bool_, len(self.representatives))
+        return truth[self.codes]
+
+
 class Scorer:
     """Scores conditions on populations, each condition once per population (every cluster
     of a cycle scores against the same one). Populations are kept with their caches, so an
@@ -260,6 +296,7 @@ class Scorer:
     def __init__(self) -> None:
         self._scores: dict[tuple[int, tuple[tuple[str, str, str, str], ...]], Candidate] = {}
         self._columns: dict[tuple[int, str], Column] = {}
+        self._groups: dict[tuple[int, str], Groups] = {}
 
     def column(self, population: Sequence[Case], key: str) -> Column:
         found = (id(population), key)
@@ -268,6 +305,14 @@ class Scorer:
             column = Column.of(population, key)
             self._columns[found] = column
         return column
+
+    def groups(self, population: Sequence[Case], key: str) -> Groups:
+        found = (id(population), key)
+        groups = self._groups.get(found)
+        if groups is None or groups.population is not population:
+            groups = Groups.of(population, key)
+            self._groups[found] = groups
+        return groups
 
     def failures(self, population: Sequence[Case]) -> int:
         return packed(self.column(population, "").failed)
@@ -298,7 +343,7 @@ class Scorer:
             scored = self._threshold(conditions, population)
         else:
             test: Matcher = compile_predicate(conditions[0])
-            mask = np.fromiter((test(c.state) for c in population), np.bool_, len(population))
+            mask = self.groups(population, conditions[0]["key"]).mask(test)
             failed = int(np.count_nonzero(mask & self.column(population, "").failed))
             scored = Candidate(conditions, packed(mask), failed)
         self._scores[key] = scored

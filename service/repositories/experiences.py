@@ -19,6 +19,28 @@ class ExperienceFilter:
 
 
 @dataclass(frozen=True, slots=True)
+class CycleRow:
+    """The columns of an experience a consolidation cycle reads (loading whole rows, with
+    every JSON column decoded, was most of a cycle's read)."""
+
+    id: int
+    action_type: str
+    action: dict[str, Any]
+    symbolic_state: dict[str, Any]
+    observation: dict[str, Any]
+    eventual_success: bool
+    fail_tag: str | None
+    surprise: bool
+    rejudge: bool
+    folded: bool
+    recorded_episode: int
+    embedding: bytes | None
+
+
+_CYCLE_COLUMNS = tuple(getattr(Experience, name) for name in CycleRow.__slots__)
+
+
+@dataclass(frozen=True, slots=True)
 class CollectionCandidate:
     id: int
     folded: bool
@@ -91,11 +113,11 @@ class ExperienceRepository:
         )
         return int(found or 0)
 
-    def for_cycle(self, space_id: int, after: int, limit: int) -> Sequence[Experience]:
+    def for_cycle(self, space_id: int, after: int, limit: int) -> list[CycleRow]:
         """What a consolidation cycle reads: experiences newer than ``after`` (to attribute),
         every unfolded one (to cluster) and those a consequence re-judged, oldest first."""
-        return self.session.scalars(
-            select(Experience)
+        rows = self.session.execute(
+            select(*_CYCLE_COLUMNS)
             .where(
                 Experience.space_id == space_id,
                 or_(
@@ -106,7 +128,8 @@ class ExperienceRepository:
             )
             .order_by(Experience.id.desc())
             .limit(limit)
-        ).all()[::-1]
+        ).all()
+        return [CycleRow(*row) for row in reversed(rows)]
 
     def store_embeddings(self, vectors: Mapping[int, bytes]) -> None:
         """Keep state vectors computed by a cycle, so no experience is embedded twice."""
