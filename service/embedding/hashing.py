@@ -7,6 +7,9 @@ features, not JSON punctuation.
 
 from __future__ import annotations
 
+import json
+import threading
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from typing import Any
@@ -16,6 +19,9 @@ from numpy.typing import NDArray
 from sklearn.feature_extraction.text import HashingVectorizer
 
 DIMENSIONS = 2**12
+# A cycle embeds every distinct unexplained state, mostly the ones the last cycle embedded:
+# their vectors are kept (as their few non-zero entries), the most recently used this many.
+REMEMBERED_STATES = 20_000
 
 
 @lru_cache(maxsize=2)
@@ -65,9 +71,51 @@ def state_tokens(state: Mapping[str, Any]) -> str:
     return " ".join(tokens)
 
 
+class _Remembered:
+    """State vectors by canonical JSON, least recently used dropped first; shared by threads."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self._rows: OrderedDict[str, tuple[NDArray[np.int32], NDArray[np.float32]]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def fill(self, keys: Sequence[str], out: NDArray[np.float32]) -> list[int]:
+        """Writes the rows it has into ``out``; returns the indices it lacks."""
+        missing: list[int] = []
+        with self._lock:
+            for index, key in enumerate(keys):
+                row = self._rows.get(key)
+                if row is None:
+                    missing.append(index)
+                    continue
+                self._rows.move_to_end(key)
+                out[index, row[0]] = row[1]
+        return missing
+
+    def keep(self, key: str, columns: NDArray[np.int32], values: NDArray[np.float32]) -> None:
+        with self._lock:
+            self._rows[key] = (columns, values)
+            self._rows.move_to_end(key)
+            while len(self._rows) > self.size:
+                self._rows.popitem(last=False)
+
+
+_remembered = _Remembered(REMEMBERED_STATES)
+
+
 def embed_states(states: Sequence[Mapping[str, Any]]) -> NDArray[np.float32]:
-    matrix = _vectorizer("state").transform([state_tokens(s) for s in states])
-    return np.asarray(matrix.toarray(), dtype=np.float32)
+    keys = [json.dumps(s, sort_keys=True, default=str) for s in states]
+    out = np.zeros((len(states), DIMENSIONS), dtype=np.float32)
+    missing = _remembered.fill(keys, out)
+    if missing:
+        matrix = _vectorizer("state").transform([state_tokens(states[i]) for i in missing]).tocsr()
+        for row, index in enumerate(missing):
+            start, end = matrix.indptr[row], matrix.indptr[row + 1]
+            columns = matrix.indices[start:end].astype(np.int32)
+            values = matrix.data[start:end].astype(np.float32)
+            out[index, columns] = values
+            _remembered.keep(keys[index], columns, values)
+    return out
 
 
 def embed_texts(texts: Sequence[str]) -> NDArray[np.float32]:

@@ -37,12 +37,13 @@ def cosine_distances(vectors: NDArray[np.float32]) -> NDArray[np.float64]:
         # Columns no row uses add nothing to any product: dropping them first makes the
         # sparse matrix cheap to build, and keeps the sum over each row's entries in order.
         rows = sparse.csr_matrix(unit[:, unit.any(axis=0)])
-        similarity = np.asarray((rows @ rows.T).todense(), dtype=np.float64)
+        similarity = (rows @ rows.T).toarray()
     else:
-        similarity = (unit @ unit.T).astype(np.float64)
-    distance = np.clip(1.0 - similarity, 0.0, 2.0)
-    np.fill_diagonal(distance, 0.0)
-    return np.asarray(squareform(distance, checks=False), dtype=np.float64)
+        similarity = unit @ unit.T
+    # Condensed first: the pairs above the diagonal are all the tree needs, half the work.
+    distance: NDArray[np.float64] = 1.0 - squareform(similarity, checks=False).astype(np.float64)
+    np.clip(distance, 0.0, 2.0, out=distance)
+    return distance
 
 
 def cluster(
