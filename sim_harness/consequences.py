@@ -8,15 +8,15 @@ it would report it (``caused_by``), so the service can judge actions on what cam
 - A failure blocked by bricks in the board (an insert, or a lift out of the board) blames the
   inserts that put those bricks there in this episode: they went in too early.
 
-Taking a brick out of the board again is not reported as undoing its insert: the planner
-also takes out bricks that were in the right place, and it is the lift, not the insert, that
-was wrong then. When the brick was in the way of another, the failure that names it has
-blamed the insert already.
+- Taking a brick out of the board undoes its insert when the brick was in the way of one
+  still missing (the robot sees that it covers the path into an empty slot): it went in too
+  early, whether or not a blocked attempt named it first. A brick that blocked nothing was in
+  its right place: taking it out is the lift's doing, and its insert is not undone.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -44,12 +44,21 @@ class Blame:
         return list(dict.fromkeys(found))
 
     def undone(
-        self, action_type: str, color: str, state: Mapping[str, Any], success: bool
+        self,
+        action_type: str,
+        color: str,
+        state: Mapping[str, Any],
+        success: bool,
+        in_the_way_of: Sequence[str] = (),
     ) -> list[str]:
         """The client ids whose effect this step reverses: a brick put down unused undoes
-        the pick that took it off the table."""
+        the pick that took it off the table; a brick taken out of the board while it blocked
+        the way of missing bricks (``in_the_way_of``) undoes the insert that put it there."""
         if action_type == "putdown" and success and color in self.picked:
             return [self.picked[color]]
+        lifted = action_type == "pick" and state.get("target_location") == "board"
+        if lifted and success and in_the_way_of and color in self.inserted:
+            return [self.inserted[color]]
         return []
 
     def note(
@@ -61,6 +70,7 @@ class Blame:
             return
         if action_type == "pick" and from_board:
             self.picked.pop(color, None)
+            self.inserted.pop(color, None)
         elif action_type == "pick":
             self.picked[color] = client_id
         elif action_type == "insert":

@@ -87,6 +87,8 @@ class Step:
     fail_tag: str | None
     applied: tuple[tuple[str, str], ...] = ()  # (tier, rule id) of the rules that were used
     probe_of: str | None = None  # the rule whose probe this step took
+    # A brick taken out of the board: the missing bricks whose way it blocked.
+    in_the_way_of: tuple[str, ...] = ()
 
     @property
     def client_id(self) -> str:
@@ -250,7 +252,8 @@ class Recorded(Memory):
         undoes: list[str] = []
         if self.links == "reported":
             facts = (step.action_type, step.color, step.state, step.success)
-            caused_by, undoes = self._blame.causes(*facts), self._blame.undone(*facts)
+            caused_by = self._blame.causes(*facts)
+            undoes = self._blame.undone(*facts, step.in_the_way_of)
         from_board = step.state.get("target_location") == "board"
         self._blame.note(step.client_id, step.action_type, step.color, step.success, from_board)
         self.buffer.append(_experience(step, caused_by, undoes))

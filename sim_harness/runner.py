@@ -217,6 +217,7 @@ def _episode(
                 info["fail_tag"],
                 applied,
                 probe_of,
+                tuple(info["in_the_way_of"]),
             )
         )
         number += 1

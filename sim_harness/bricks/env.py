@@ -115,6 +115,22 @@ class BrickInsertionEnv(gym.Env[dict[str, Any], str]):
             for a in candidates(self.world)
         ]
 
+    def _in_the_way_of(self, action: Action) -> list[str]:
+        """For a brick just taken out of the board: the bricks not in it whose insertion
+        path it crossed (what a camera over the board shows of the slots it covered)."""
+        assert self.world is not None
+        world, color = self.world, action.color
+        if action.type != "pick" or color in world.inserted:
+            return []
+        board = world.board
+        return sorted(
+            other
+            for other in board.colors
+            if other != color
+            and other not in world.inserted
+            and color in board.above(other, {color})
+        )
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -133,6 +149,7 @@ class BrickInsertionEnv(gym.Env[dict[str, Any], str]):
         except ValueError:
             parsed = Action("pick", "")  # an unreadable action is an invalid one
         state = symbolic_state(self.world, parsed)
+        was_in = parsed.color in self.world.inserted
         outcome: Outcome = step(self.world, parsed, self.physics)
         terminated = outcome.success or parsed.type == "done"
         truncated = outcome.finished and not terminated
@@ -143,6 +160,7 @@ class BrickInsertionEnv(gym.Env[dict[str, Any], str]):
             "fail_tag": outcome.fail_tag,
             "success": outcome.success,
             "action": parsed.text,
+            "in_the_way_of": self._in_the_way_of(parsed) if was_in else [],
             "candidates": [] if outcome.finished else self._candidates(),
         }
         return self._observe(), float(outcome.success), terminated, truncated, info

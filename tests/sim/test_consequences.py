@@ -38,3 +38,25 @@ def test_a_brick_taken_out_and_put_down_does_not_undo_anything_more() -> None:
     blame.note("s2", "pick", "green", True, True)
     # Putting it down is what the removal was for.
     assert blame.undone("putdown", "green", {}, True) == []
+
+
+def test_a_brick_taken_out_while_in_the_way_undoes_its_insert() -> None:
+    blame = Blame()
+    blame.note("s0", "pick", "green", True, False)
+    blame.note("s1", "insert", "green", True, False)
+    board = {"target_location": "board", "target_blocked_by_colors": []}
+    # It covered the path of red, still missing: the insert went in too early.
+    assert blame.undone("pick", "green", board, True, ["red"]) == ["s1"]
+    blame.note("s2", "pick", "green", True, True)
+    # Undone once: nothing is left to undo when it is put down, or lifted again.
+    assert blame.undone("putdown", "green", {}, True) == []
+    assert blame.undone("pick", "green", board, True, ["red"]) == []
+
+
+def test_a_brick_taken_out_of_its_right_place_undoes_nothing() -> None:
+    blame = Blame()
+    blame.note("s0", "insert", "green", True, False)
+    board = {"target_location": "board", "target_blocked_by_colors": []}
+    assert blame.undone("pick", "green", board, True, []) == []
+    # A lift that did not happen undoes nothing either.
+    assert blame.undone("pick", "green", board, False, ["red"]) == []

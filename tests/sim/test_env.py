@@ -146,3 +146,33 @@ def test_gymnasium_registration() -> None:
     observation, _ = env.reset(seed=2)
     assert "On the table" in observation["text"]
     env.close()
+
+
+def test_taking_out_a_brick_that_went_in_too_early_names_the_bricks_it_blocked() -> None:
+    env = BrickInsertionEnv("medium")
+    checked = 0
+    for seed in range(40):
+        env.reset(seed=seed)
+        world = env.world
+        assert world is not None
+        early = [
+            c
+            for c in world.board.colors
+            if not world.board.before[c] <= world.inserted
+            and world.location(c) == "table"
+            and c not in world.lying
+        ]
+        if not early or world.board.above(early[0], world.inserted):
+            continue
+        color = early[0]
+        env.step(f"pick up {color}")
+        _, _, _, _, info = env.step(f"insert {color}")
+        if not info["progress"]:
+            continue
+        assert info["in_the_way_of"] == []  # an insert takes nothing out
+        _, _, _, _, info = env.step(f"pick up {color}")
+        missing = {c for c in world.board.before[color] if c not in world.inserted}
+        assert missing
+        assert set(info["in_the_way_of"]) == missing
+        checked += 1
+    assert checked >= 3
