@@ -1,8 +1,9 @@
 """The operator console in a real headless Chromium against a real `physmem serve` on loopback.
 
 It uses the system's Chromium (Debian's `chromium` package) through Playwright, never a
-downloaded browser, and skips when either is missing. Each test writes a screenshot of its view
-to docs/console/."""
+downloaded browser, and skips when either is missing. Each test takes a screenshot of its view;
+with PHYSMEM_CONSOLE_SHOTS=1 they are written to docs/console/ (the README's pictures), else
+to the test's temporary folder, so a test run leaves the checkout as it found it."""
 
 from __future__ import annotations
 
@@ -41,7 +42,7 @@ pytestmark = pytest.mark.skipif(
     CHROMIUM is None, reason="no Chromium binary (apt-get install -y chromium)"
 )
 
-SHOTS = Path(__file__).resolve().parents[2] / "docs" / "console"
+DOCS_SHOTS = Path(__file__).resolve().parents[2] / "docs" / "console"
 STEP_MS = 5000
 SPACE = "lab"
 
@@ -205,9 +206,23 @@ def _sign_in(page: Any, seeded: Seeded, key: str) -> None:
     page.get_by_role("button", name="Sign in").click()
 
 
+_SHOTS: dict[str, Path] = {}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _shots_folder(tmp_path_factory: pytest.TempPathFactory) -> None:
+    if os.environ.get("PHYSMEM_CONSOLE_SHOTS") == "1":
+        _SHOTS["folder"] = DOCS_SHOTS
+    else:
+        _SHOTS["folder"] = tmp_path_factory.mktemp("console-shots")
+
+
 def _shot(page: Any, name: str) -> None:
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SHOTS / f"{name}.png"))
+    folder = _SHOTS["folder"]
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.png"
+    page.screenshot(path=str(path))
+    assert path.stat().st_size > 0
 
 
 def _row(page: Any, rule_id: str) -> Any:
