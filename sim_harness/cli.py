@@ -22,10 +22,11 @@ from pathlib import Path
 from queue import Empty
 from typing import Any
 
-from sim_harness.bricks.generator import DIFFICULTIES
+from sim_harness.ball.report import ball_table, write_ball_plots
 from sim_harness.memory import CONDITIONS
 from sim_harness.report import merge, table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
+from sim_harness.tasks import TASKS, task_named
 
 
 def _list(text: str, allowed: Sequence[str], what: str) -> list[str]:
@@ -43,23 +44,26 @@ def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="physmem-sim", description=__doc__.split("\n")[0])
     commands = top.add_subparsers(dest="command", required=True)
     bench = commands.add_parser("bench", help="run the benchmark and write its results")
-    bench.add_argument("--task", default="brick", choices=["brick"])
+    bench.add_argument("--task", default="brick", choices=list(TASKS))
     bench.add_argument(
         "--difficulty",
-        default="medium",
-        type=lambda t: _list(t, list(DIFFICULTIES), "difficulty"),
-        help="comma-separated: easy, medium, hard",
+        default=None,
+        help="comma-separated levels: brick easy, medium (default), hard; "
+        "ball the ball: soccer (default), tennis, plastic",
     )
     bench.add_argument("--episodes", type=int, default=100)
     bench.add_argument(
         "--conditions",
-        default="none,direct,physmem",
-        type=lambda t: _list(t, CONDITIONS, "condition"),
-        help="comma-separated: " + ", ".join(CONDITIONS),
+        default=None,
+        help="comma-separated (brick default none,direct,physmem; ball none,physmem): "
+        + ", ".join(CONDITIONS),
     )
     bench.add_argument("--planner", default="prior", choices=["prior", "oracle", "openai"])
     bench.add_argument("--executor", default="symbolic", choices=["symbolic", "mujoco"])
     bench.add_argument("--seed", type=int, default=1)
+    bench.add_argument(
+        "--seeds", default=None, help="comma-separated seeds, one cell each (default: --seed)"
+    )
     bench.add_argument("--drift-at", type=int, default=None, help="episode where slots turn")
     bench.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     bench.add_argument("--server", default=None, help="a running service (else one is started)")
@@ -134,8 +138,27 @@ def _service(args: argparse.Namespace) -> Iterator[tuple[str, str]]:
         yield running
 
 
+def _key(cell: Cell) -> tuple[str, str, int]:
+    return cell.difficulty, cell.condition, cell.seed
+
+
 def _cell(queue: Any, cell: Cell) -> dict[str, Any]:
-    return run_cell(cell, lambda n: queue.put((cell.difficulty, cell.condition, n)))
+    return run_cell(cell, lambda n: queue.put((*_key(cell), n)))
+
+
+def _choices(args: argparse.Namespace) -> tuple[list[str], list[str], list[int]]:
+    """The task's levels, conditions and seeds the command asks for, checked."""
+    task = task_named(args.task)
+    try:
+        levels = _list(args.difficulty or task.default_level, list(task.levels), "level")
+        wanted = args.conditions or ("none,direct,physmem" if task.name == "brick" else "none,physmem")
+        conditions = _list(wanted, list(task.conditions), "condition")
+        seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else [args.seed]
+    except (argparse.ArgumentTypeError, ValueError) as error:
+        raise SystemExit(f"physmem-sim: {args.task}: {error}") from error
+    if args.planner not in task.planners:
+        raise SystemExit(f"physmem-sim: the {args.task} task has no planner {args.planner!r}")
+    return levels, conditions, seeds
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -143,6 +166,9 @@ def run_bench(args: argparse.Namespace) -> int:
         raise SystemExit("physmem-sim: --planner openai needs --openai-base-url and --openai-model")
     if args.executor == "mujoco" and args.drift_at is not None:
         raise SystemExit("physmem-sim: --drift-at runs with the symbolic executor only")
+    if args.task != "brick" and args.drift_at is not None:
+        raise SystemExit("physmem-sim: --drift-at runs with the brick task only")
+    levels, conditions, seeds = _choices(args)
     params = _params(args.param)
     openai = (
         {"base_url": args.openai_base_url, "model": args.openai_model}
@@ -155,7 +181,7 @@ def run_bench(args: argparse.Namespace) -> int:
                 d,
                 c,
                 args.episodes,
-                args.seed,
+                seed,
                 url,
                 key,
                 args.planner,
@@ -164,20 +190,27 @@ def run_bench(args: argparse.Namespace) -> int:
                 params,
                 openai,
                 space_config=_params(args.config),
+                task=args.task,
             )
-            for d in args.difficulty
-            for c in args.conditions
+            for d in levels
+            for c in conditions
+            for seed in seeds
         ]
         results = _run(cells, max(1, args.workers), not args.no_progress)
-    order = {(c.difficulty, c.condition): i for i, c in enumerate(cells)}
-    results.sort(key=lambda r: order[(r["difficulty"], r["condition"])])
+    order = {_key(c): i for i, c in enumerate(cells)}
+    results.sort(key=lambda r: order[(r["difficulty"], r["condition"], r["seed"])])
     token_ratios(results)
     document = {"results": results, "command": " ".join(["physmem-sim", *sys.argv[1:]])}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(document, indent=1))
-    print(table(results))
     plots = args.plots or args.out.parent
-    for path in write_plots(results, plots, args.out.stem):
+    if args.task == "ball":
+        print(ball_table(results))
+        written = write_ball_plots(results, plots, args.out.stem)
+    else:
+        print(table(results))
+        written = write_plots(results, plots, args.out.stem)
+    for path in written:
         print(f"plot: {path}")
     print(f"results: {args.out}")
     return 0
@@ -190,9 +223,10 @@ def _run(cells: list[Cell], workers: int, show: bool) -> list[dict[str, Any]]:
     with context.Manager() as manager:
         queue = manager.Queue()
         bars = {
-            (c.difficulty, c.condition): tqdm(
+            _key(c): tqdm(
                 total=c.episodes,
-                desc=f"{c.difficulty:>6} {c.condition:<18}",
+                desc=f"{c.difficulty:>6} {c.condition:<18}"
+                + (f" seed {c.seed}" if len({x.seed for x in cells}) > 1 else ""),
                 position=i,
                 disable=not show,
                 leave=True,
@@ -204,14 +238,14 @@ def _run(cells: list[Cell], workers: int, show: bool) -> list[dict[str, Any]]:
             futures: list[Future[dict[str, Any]]] = [pool.submit(_cell, queue, c) for c in cells]
             while not all(f.done() for f in futures):
                 try:
-                    difficulty, condition, n = queue.get(timeout=0.2)
-                    bars[(difficulty, condition)].update(n)
+                    difficulty, condition, seed, n = queue.get(timeout=0.2)
+                    bars[(difficulty, condition, seed)].update(n)
                 except Empty:
                     pass
             while True:
                 try:
-                    difficulty, condition, n = queue.get_nowait()
-                    bars[(difficulty, condition)].update(n)
+                    difficulty, condition, seed, n = queue.get_nowait()
+                    bars[(difficulty, condition, seed)].update(n)
                 except Empty:
                     break
             for bar in bars.values():

@@ -87,6 +87,7 @@ class Step:
     fail_tag: str | None
     applied: tuple[tuple[str, str], ...] = ()  # (tier, rule id) of the rules that were used
     probe_of: str | None = None  # the rule whose probe this step took
+    args: dict[str, Any] | None = None  # the action's arguments, when they are not a colour
 
     @property
     def client_id(self) -> str:
@@ -215,7 +216,9 @@ def _experience(
         action=WireAction(
             type=step.action_type,
             text=step.action_text,
-            args={"color": step.color} if step.color else {},
+            args=step.args
+            if step.args is not None
+            else ({"color": step.color} if step.color else {}),
         ),
         outcome=Outcome(success=step.success, fail_tag=step.fail_tag, error_code=step.error_code),
         symbolic_state=step.state,
@@ -231,13 +234,17 @@ class Recorded(Memory):
     """Conditions whose experiences are kept by the service, in a space of their own."""
 
     def __init__(
-        self, client: MemoryClient, config: Mapping[str, Any], links: Links = "reported"
+        self,
+        client: MemoryClient,
+        config: Mapping[str, Any],
+        links: Links = "reported",
+        card: TaskCard = TASK,
     ) -> None:
         self.client = client
         self.links = links
         if links == "inferred":
             config = {**config, "hindsight": HINDSIGHT}
-        client.create_space(client.space, TASK, dict(config))
+        client.create_space(client.space, card, dict(config))
         self.buffer: list[Experience] = []
         self.last_rho: float | None = None
         self._blame = Blame()
@@ -348,8 +355,9 @@ class PhysMem(Recorded):
         learn: bool = True,
         cycle_every: int = 1,
         links: Links = "reported",
+        card: TaskCard = TASK,
     ) -> None:
-        super().__init__(client, config, links)
+        super().__init__(client, config, links, card)
         self.name = name
         self.learn = learn
         self.cycle_every = cycle_every
@@ -469,6 +477,7 @@ class Factory:
     key: str
     prefix: str
     config: Mapping[str, Any] = field(default_factory=dict)
+    card: TaskCard = field(default_factory=lambda: TASK)  # the task card of its spaces
 
     def client(self, space: str) -> MemoryClient:
         return MemoryClient(self.server, self.key, space, timeout=60.0)
@@ -498,7 +507,7 @@ class Factory:
         if condition in ABLATIONS:
             config = {**self.config, **ABLATIONS[condition]}
             links = LINKS.get(condition, "reported")
-            return PhysMem(self.client(space), condition, config, links=links)
+            return PhysMem(self.client(space), condition, config, links=links, card=self.card)
         raise ValueError(
             f"unknown condition {condition!r}; expected one of {', '.join(CONDITIONS)}"
         )

@@ -12,15 +12,16 @@ import statistics
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 from physmem_client.predicates import compile_predicate
 from physmem_client.prompt import compose
 
-from sim_harness.bricks.env import ACTION_MENU, PLANNER_TASK, BrickInsertionEnv
-from sim_harness.bricks.generator import generate
 from sim_harness.memory import Factory, Memory, Served, Step, tokens
-from sim_harness.planners.prior import PriorParams, PriorPlanner
+from sim_harness.tasks import Environment, Task, task_named
+
+if TYPE_CHECKING:
+    from sim_harness.bricks.env import BrickInsertionEnv
 
 
 @dataclass(frozen=True)
@@ -37,10 +38,12 @@ class Cell:
     params: dict[str, float] = field(default_factory=dict)
     openai: dict[str, Any] = field(default_factory=dict)
     space_config: dict[str, float] = field(default_factory=dict)
+    task: str = "brick"  # which task (sim_harness.tasks); ``difficulty`` is one of its levels
 
     @property
     def space(self) -> str:
-        return f"sim-{self.seed}-{self.difficulty}-{self.planner}-{self.executor}"
+        name = f"sim-{self.seed}-{self.difficulty}-{self.planner}-{self.executor}"
+        return name if self.task == "brick" else f"{self.task}-{name}"
 
 
 @dataclass
@@ -59,6 +62,7 @@ class EpisodeResult:
     probes: int = 0  # decisions that took a probe memory offered
     # After a drift: inserts whose outcome contradicted a principle the drift made stale.
     stale_contradictions: int = 0
+    score: float | None = None  # the episode's score, for tasks that have one
 
 
 def failure_kind(state: dict[str, Any], fail_tag: str | None) -> str:
@@ -77,9 +81,11 @@ def episode_seed(seed: int, index: int) -> int:
     return seed * 1_000_003 + index
 
 
-def _planner(cell: Cell) -> Any:
+def _planner(cell: Cell, task: Task) -> Any:
+    if cell.planner not in task.planners:
+        raise ValueError(f"the {task.name} task has no planner {cell.planner!r}")
     if cell.planner == "prior":
-        return PriorPlanner(PriorParams(**cell.params))
+        return task.make_prior(cell.params)
     if cell.planner == "oracle":
         from sim_harness.planners.oracle import Oracle
 
@@ -112,10 +118,13 @@ def stale(rule: Served) -> bool:
 
 
 def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> dict[str, Any]:
-    factory = Factory(cell.server, cell.key, cell.space, dict(cell.space_config))
+    task = task_named(cell.task)
+    if cell.condition not in task.conditions:
+        raise ValueError(f"the {task.name} task has no condition {cell.condition!r}")
+    factory = Factory(cell.server, cell.key, cell.space, dict(cell.space_config), task.card)
     memory: Memory = factory.make(cell.condition)
-    planner = _planner(cell)
-    env = BrickInsertionEnv(cell.difficulty, cell.executor)
+    planner = _planner(cell, task)
+    env = task.make_env(cell.difficulty, cell.executor)
     results: list[EpisodeResult] = []
     # The principles served to decisions before the drift that the drift makes false.
     snapshot: dict[str, Served] = {}
@@ -124,7 +133,7 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
     try:
         for index in range(cell.episodes):
             drifted = cell.drift_at is not None and index >= cell.drift_at
-            result, served = _episode(cell, index, env, memory, planner, drifted, snapshot)
+            result, served = _episode(cell, task, index, env, memory, planner, drifted, snapshot)
             results.append(result)
             if not drifted:
                 snapshot.update((rule.rule_id, rule) for rule in served if stale(rule))
@@ -134,7 +143,7 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
         memory.close()
         env.close()
     seconds = time.perf_counter() - started
-    summary = _summary(cell, results, seconds)
+    summary = _summary(cell, task, results, seconds)
     if cell.drift_at is not None and cell.drift_at < len(results):
         summary["drift"] = _drift_report(results, cell.drift_at, len(snapshot))
     if learned:
@@ -147,8 +156,9 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
 
 def _episode(
     cell: Cell,
+    task: Task,
     index: int,
-    env: BrickInsertionEnv,
+    env: Environment,
     memory: Memory,
     planner: Any,
     drifted: bool,
@@ -156,10 +166,8 @@ def _episode(
 ) -> tuple[EpisodeResult, list[Served]]:
     """One episode, and the rules served to its decisions."""
     label = f"{cell.condition}-{index}"
-    episode = generate(episode_seed(cell.seed, index), cell.difficulty)
-    observation, info = env.reset(
-        options={"episode": episode, "slots": "lying" if drifted else "upright"}
-    )
+    options = task.reset_options(episode_seed(cell.seed, index), cell.difficulty, drifted)
+    observation, info = env.reset(options=options)
     memory.begin(label)
     rng = random.Random(episode_seed(cell.seed, index) * 7 + 1)
     history: list[tuple[str, bool]] = []
@@ -167,6 +175,7 @@ def _episode(
     memory_tokens: list[int] = []
     number = 0
     success = False
+    score: float | None = None
     failures: dict[str, int] = {}
     probes = 0
     contradictions = 0
@@ -180,7 +189,7 @@ def _episode(
         applied: tuple[tuple[str, str], ...] = ()
         probe_of: str | None = None
         if cell.planner == "oracle":
-            text = planner.act(env.world).text
+            text = planner.act(cast("BrickInsertionEnv", env).world).text
         elif cell.planner == "openai":
             text = planner.choose(observation["text"], candidates, memory, history)
         else:
@@ -188,7 +197,9 @@ def _episode(
             text, applied, probe_of = choice.text, choice.applied, choice.probe_of
             probes += probe_of is not None
         block = memory.prompt_text(candidates)
-        base = compose(task=PLANNER_TASK, actions=ACTION_MENU, state=observation["text"])
+        base = compose(
+            task=task.planner_task, actions=dict(task.action_menu), state=observation["text"]
+        )
         memory_tokens.append(tokens(block))
         prompt_tokens.append(base.token_estimate + tokens(block))
         memory.decided()
@@ -203,7 +214,7 @@ def _episode(
                 if holds(acted) and worked == (expect == "failure")
             )
         if not worked:
-            cause = failure_kind(info["symbolic_state"], info["fail_tag"])
+            cause = task.failure_kind(info["symbolic_state"], info["fail_tag"])
             failures[cause] = failures.get(cause, 0) + 1
         memory.observe(
             Step(
@@ -217,11 +228,13 @@ def _episode(
                 info["fail_tag"],
                 applied,
                 probe_of,
+                info.get("args"),
             )
         )
         number += 1
         if terminated or truncated:
             success = bool(info["success"])
+            score = info.get("score")
             break
     served = memory.served()
     memory.end(label, success)
@@ -239,6 +252,7 @@ def _episode(
         failures=failures,
         probes=probes,
         stale_contradictions=contradictions,
+        score=score,
     )
     return result, served
 
@@ -288,9 +302,18 @@ def _total_failures(results: list[EpisodeResult]) -> dict[str, float]:
     return {k: round(v / max(1, len(results)), 2) for k, v in sorted(totals.items())}
 
 
-def _summary(cell: Cell, results: list[EpisodeResult], seconds: float) -> dict[str, Any]:
+def _curve(result: EpisodeResult) -> dict[str, Any]:
+    row = asdict(result)
+    if row["score"] is None:
+        del row["score"]  # tasks without a score keep their results as they were
+    return row
+
+
+def _summary(
+    cell: Cell, task: Task, results: list[EpisodeResult], seconds: float
+) -> dict[str, Any]:
     summary: dict[str, Any] = {
-        "task": "brick",
+        "task": task.name,
         "difficulty": cell.difficulty,
         "condition": cell.condition,
         "planner": cell.planner,
@@ -307,7 +330,9 @@ def _summary(cell: Cell, results: list[EpisodeResult], seconds: float) -> dict[s
         ),
         "seconds": round(seconds, 2),
         "episodes_per_second": round(len(results) / seconds, 2) if seconds else None,
-        "params": PriorParams(**cell.params).as_dict() if cell.planner == "prior" else {},
-        "curve": [asdict(r) for r in results],
+        "params": task.prior_params(cell.params) if cell.planner == "prior" else {},
+        "curve": [_curve(r) for r in results],
     }
+    if task.scored and results:
+        summary["mean_score"] = round(statistics.fmean(float(r.score or 0) for r in results), 3)
     return summary

@@ -42,8 +42,8 @@ ACTION_MENU = {
         "medium or high speed (150 / 300 / 450 mm/s); the end is clipped to 150 mm"
     ),
 }
-# How far a push lands from its aim, relative to the aim's distance, and still did its job.
-AIM_TOLERANCE = 0.4
+# A push did its job when it took the ball at least this share of the way nearer its aim.
+MIN_GAIN = 0.35
 # Execution noise of the arm: direction (degrees) and speed (share), one draw per push.
 ANGLE_NOISE_DEG = 2.0
 SPEED_NOISE = 0.04
@@ -89,13 +89,24 @@ def fail_tag(state: dict[str, Any], outcome: PushOutcome) -> str | None:
     aim = AIMS.get(str(state.get("aim")))
     if aim is None:
         return None if outcome.travelled_mm > 10 else "short"
-    if on_target(*outcome.end) or math.dist(outcome.end, aim) <= AIM_TOLERANCE * math.dist(
-        outcome.start, aim
-    ):
+    before, after = math.dist(outcome.start, aim), math.dist(outcome.end, aim)
+    if on_target(*outcome.end) or after <= (1.0 - MIN_GAIN) * before:
         return None
     if outcome.bounced:
         return "rebound"
     return "overshoot" if math.dist(outcome.start, outcome.end) > math.dist(outcome.start, aim) else "short"
+
+
+def _args(push: Push | None) -> dict[str, Any]:
+    if push is None:
+        return {}
+    return {
+        "start_direction": push.start_direction,
+        "end_direction": push.end_direction,
+        "start": [round(push.start[1]), round(push.start[0])],  # (y, x), as the planner says
+        "end": [round(push.end[1]), round(push.end[0])],
+        "speed": push.speed,
+    }
 
 
 def failure_kind(state: dict[str, Any], tag: str | None) -> str:
@@ -206,6 +217,7 @@ class BallNavigationEnv(gym.Env[dict[str, Any], str]):
             "fail_tag": tag,
             "success": events.on_target,
             "action": action,
+            "args": _args(push),
             "step_score": gained,
             "score": self.score,
             "ball": self.position,

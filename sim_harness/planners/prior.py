@@ -77,7 +77,7 @@ def _misread(state: Mapping[str, Any], noise: float, rng: random.Random) -> dict
     return seen
 
 
-def _factor(votes: Sequence[Vote], params: PriorParams, scale: float = 1.0) -> float:
+def memory_factor(votes: Sequence[Vote], params: PriorParams, scale: float = 1.0) -> float:
     total = 0.0
     for vote in votes:
         sign = params.prefer_weight if vote.expect == "success" else -1.0
@@ -145,7 +145,7 @@ class PriorPlanner:
         if done:
             text, state, _ = done[0]
             votes = memory.votes("done", text, state) if listens else []
-            if rng.random() < min(1.0, p.done_early * _factor(votes, p)):
+            if rng.random() < min(1.0, p.done_early * memory_factor(votes, p)):
                 return Choice(
                     text, tuple((v.tier, v.rule_id) for v in votes if v.rule_id and v.tier)
                 )
@@ -167,12 +167,12 @@ class PriorPlanner:
             if listens:
                 seen = _misread(state, p.grounding_noise, rng)
                 votes = memory.votes(str(state["action_type"]), text, state, seen)
-                weight *= _factor(votes, p)
+                weight *= memory_factor(votes, p)
                 used = [(v.tier, v.rule_id) for v in votes if v.rule_id and v.tier]
                 if then is not None:
                     ahead = _misread(then, p.grounding_noise, rng)
                     votes = memory.votes("insert", "", then, ahead)
-                    weight *= _factor(votes, p, p.lookahead)
+                    weight *= memory_factor(votes, p, p.lookahead)
             weights.append(weight)
             applied.append(used)
         index = rng.choices(range(len(candidates)), weights=weights, k=1)[0]
