@@ -151,7 +151,8 @@ def _choices(args: argparse.Namespace) -> tuple[list[str], list[str], list[int]]
     task = task_named(args.task)
     try:
         levels = _list(args.difficulty or task.default_level, list(task.levels), "level")
-        wanted = args.conditions or ("none,direct,physmem" if task.name == "brick" else "none,physmem")
+        default = "none,direct,physmem" if task.name == "brick" else "none,physmem"
+        wanted = args.conditions or default
         conditions = _list(wanted, list(task.conditions), "condition")
         seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else [args.seed]
     except (argparse.ArgumentTypeError, ValueError) as error:

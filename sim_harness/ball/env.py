@@ -94,7 +94,7 @@ def fail_tag(state: dict[str, Any], outcome: PushOutcome) -> str | None:
         return None
     if outcome.bounced:
         return "rebound"
-    return "overshoot" if math.dist(outcome.start, outcome.end) > math.dist(outcome.start, aim) else "short"
+    return "overshoot" if outcome.travelled_mm > before else "short"
 
 
 def _args(push: Push | None) -> dict[str, Any]:

@@ -26,6 +26,7 @@ from sim_harness.ball.scene import (
     OBSTACLES,
     PUSHER_RADIUS_MM,
     TARGET,
+    Box,
     clearance,
 )
 
@@ -33,7 +34,16 @@ SPEEDS = {"low": 150, "medium": 300, "high": 450}
 STROKES = {"short": 50.0, "full": 150.0}
 MAX_STROKE_MM = 150.0
 BEHIND_MM = BALL_RADIUS_MM + PUSHER_RADIUS_MM + 5.0  # where the pusher starts
-DIRECTIONS = ("right", "bottom-right", "bottom", "bottom-left", "left", "top-left", "top", "top-right")
+DIRECTIONS = (
+    "right",
+    "bottom-right",
+    "bottom",
+    "bottom-left",
+    "left",
+    "top-left",
+    "top",
+    "top-right",
+)
 AIMS = {
     "pre_archway": (230.0, HOLE[1]),
     "hole": (440.0, HOLE[1]),
@@ -105,7 +115,7 @@ def aims(x: float, y: float) -> list[str]:
     return [n for n in names if math.dist((x, y), AIMS[n]) > 40]
 
 
-def _segment_distance(a: tuple[float, float], b: tuple[float, float], box: Any) -> float:
+def _segment_distance(a: tuple[float, float], b: tuple[float, float], box: Box) -> float:
     """Least distance from the segment a-b to a footprint, by sampling every 5 mm."""
     n = max(1, int(math.dist(a, b) / 5))
     return min(

@@ -24,41 +24,53 @@ from sim_harness.ball.scene import (
     Box,
 )
 
-
 TIMESTEP = 0.002
 MAX_SECONDS = 6.0  # per push, stroke included
 REST_SPEED = 0.004  # m/s: below this (after the stroke) the ball counts as stopped
 PUSHER_Z = 0.05  # centre height of the pusher's cylinder (10 to 90 mm)
 
 
-def _box_xml(box: Box, index: int, extra: str) -> str:
-    z0 = BRIDGE_Z0_MM if box is BRIDGE else 0.0
-    half = (
-        (box.x1 - box.x0) / 2000,
-        (box.y1 - box.y0) / 2000,
-        box.height_mm / 2000,
-    )
-    centre = ((box.x0 + box.x1) / 2000, (box.y0 + box.y1) / 2000, (z0 + box.height_mm / 2) / 1000)
+def _box_xml(box: Box, name: str, z0_mm: float = 0.0, extra: str = "") -> str:
+    half = ((box.x1 - box.x0) / 2000, (box.y1 - box.y0) / 2000, box.height_mm / 2000)
+    centre = ((box.x0 + box.x1) / 2000, (box.y0 + box.y1) / 2000, (z0_mm + box.height_mm / 2) / 1000)
     return (
-        f'<geom name="obstacle{index}" type="box" size="{half[0]} {half[1]} {half[2]}" '
+        f'<geom name="{name}" type="box" size="{half[0]} {half[1]} {half[2]}" '
         f'pos="{centre[0]} {centre[1]} {centre[2]}" {extra}/>'
+    )
+
+
+RAMP_MM = 60.0  # the bottom block's upper edge is bevelled: a ramp this long leads onto it
+
+
+def _ramp_xml() -> str:
+    """A thin plank from the table up to the bottom block's top along its upper edge (the
+    side a ball comes from): a ball rolling at it fast enough rolls up onto the block."""
+    rise, thickness = BOTTOM.height_mm / 1000, 0.004
+    run = RAMP_MM / 1000
+    angle = math.atan2(rise, run)
+    half = ((BOTTOM.x1 - BOTTOM.x0) / 2000, math.hypot(run, rise) / 2, thickness / 2)
+    y = BOTTOM.y0 / 1000 - run / 2 + math.sin(angle) * thickness / 2
+    z = rise / 2 - math.cos(angle) * thickness / 2
+    return (
+        f'<geom name="ramp" type="box" size="{half[0]} {half[1]} {half[2]}" '
+        f'pos="{(BOTTOM.x0 + BOTTOM.x1) / 2000} {y} {z}" euler="{math.degrees(angle)} 0 0"/>'
     )
 
 
 def scene_xml(ball: Ball) -> str:
     r = BALL_RADIUS_MM / 1000
     t = TABLE_MM / 2000
-    # The bottom block's soft top wins its contacts with the ball (priority 2): a ball that
-    # climbs it stops there. Against everything else the ball's own physics decide (priority
-    # 1): its friction, its bounce.
+    # The bottom block's top is a soft pad, set in from its edges: it wins its contacts with
+    # the ball (priority 2), so a ball that climbs the block stops there. Against everything
+    # else the ball's own physics decide (priority 1): its friction, its bounce.
     obstacles = [
-        _box_xml(
-            box,
-            i,
-            'priority="2" friction="1 0.05 0.05" solref="0.02 1"' if box is BOTTOM else "",
-        )
+        _box_xml(box, f"obstacle{i}", BRIDGE_Z0_MM if box is BRIDGE else 0.0)
         for i, box in enumerate(OBSTACLES)
     ]
+    inset = 15.0
+    pad = Box("pad", BOTTOM.x0 + inset, BOTTOM.y0 + inset, BOTTOM.x1 - inset, BOTTOM.y1 - inset, 1)
+    soft = 'priority="2" friction="1 0.05 0.05" solref="0.02 1"'
+    obstacles += [_box_xml(pad, "pad", BOTTOM.height_mm, soft), _ramp_xml()]
     friction = " ".join(str(f) for f in ball.friction)
     solref = " ".join(str(s) for s in ball.solref)
     return f"""
@@ -104,9 +116,9 @@ class Table:
         self.data = mujoco.MjData(self.model)
         self._ball_qpos = self.model.jnt_qposadr[self.model.body("ball").jntadr[0]]
         self._ball_qvel = self.model.jnt_dofadr[self.model.body("ball").jntadr[0]]
-        self._pusher = self.model.geom("pusher").id
         self._ball_geom = self.model.geom("ball").id
         self._obstacles = {self.model.geom(f"obstacle{i}").id for i in range(len(OBSTACLES))}
+        self._obstacles.add(self.model.geom("ramp").id)
 
     def place(self, x: float, y: float) -> None:
         """Put the ball at rest at (x, y) mm, the pusher out of the way."""
@@ -126,11 +138,10 @@ class Table:
         v = self._ball_qvel
         return float(np.linalg.norm(self.data.qvel[v : v + 3]))
 
-    def _touching(self, geom: int) -> bool:
-        """Whether ``geom`` touches an obstacle now."""
+    def _ball_touches_obstacle(self) -> bool:
         for i in range(self.data.ncon):
             pair = {int(self.data.contact[i].geom1), int(self.data.contact[i].geom2)}
-            if geom in pair and pair & self._obstacles:
+            if self._ball_geom in pair and pair & self._obstacles:
                 return True
         return False
 
@@ -143,25 +154,29 @@ class Table:
         length = math.dist(start, end)
         stroke_seconds = length / speed_mm_s
         direction = ((end[0] - start[0]) / length, (end[1] - start[1]) / length)
-        collided = bounced = False
+        collided = bounced = jammed = False
+        px, py = start
         max_x = before[0]
         steps = int(MAX_SECONDS / TIMESTEP)
         for n in range(steps):
             t = n * TIMESTEP
-            if t <= stroke_seconds:
+            if t <= stroke_seconds and not (collided or jammed):
                 along = min(length, speed_mm_s * t)
-                self.data.mocap_pos[0] = (
-                    (start[0] + direction[0] * along) / 1000,
-                    (start[1] + direction[1] * along) / 1000,
-                    PUSHER_Z,
-                )
-            else:
+                px, py = start[0] + direction[0] * along, start[1] + direction[1] * along
+                # MuJoCo does not collide a mocap body with the (static) obstacles, so the
+                # arm's contact is read from the footprints; on contact it stops and lifts.
+                collided = any(box.distance(px, py) < PUSHER_RADIUS_MM for box in OBSTACLES)
+                self.data.mocap_pos[0] = (px / 1000, py / 1000, PUSHER_Z)
+            if t > stroke_seconds or collided or jammed:
                 self.data.mocap_pos[0] = (0.5, 0.5, 1.0)  # retracted
             mujoco.mj_step(self.model, self.data)
-            if t <= stroke_seconds and not collided:
-                collided = self._touching(self._pusher)
-            if not bounced:
-                bounced = self._touching(self._ball_geom)
+            touching = self._ball_touches_obstacle()
+            bounced |= touching
+            if touching and not jammed and t <= stroke_seconds:
+                # The arm's force limit: pressing the ball against an obstacle stops the stroke.
+                bx, by, _ = self.ball_position()
+                near = math.dist((bx, by), (px, py)) < BALL_RADIUS_MM + PUSHER_RADIUS_MM + 3
+                jammed = near
             x, _, z = self.ball_position()
             max_x = max(max_x, x)
             if z < -20:
