@@ -19,7 +19,7 @@ from typing import Any
 import gymnasium as gym
 from gymnasium import spaces
 
-from sim_harness.ball.menu import AIMS, Push, candidates, clip, past_archway, zone
+from sim_harness.ball.menu import Push, candidates, clip, course_distance, past_archway, zone
 from sim_harness.ball.physics import PushOutcome, Table
 from sim_harness.ball.scene import (
     BALLS,
@@ -42,8 +42,9 @@ ACTION_MENU = {
         "medium or high speed (150 / 300 / 450 mm/s); the end is clipped to 150 mm"
     ),
 }
-# A push did its job when it took the ball at least this share of the way nearer its aim.
-MIN_GAIN = 0.35
+# A push did its job when it took the ball at least this much nearer the target, measured
+# along the course (sim_harness.ball.menu.course_distance).
+MIN_GAIN_MM = 40.0
 # Execution noise of the arm: direction (degrees) and speed (share), one draw per push.
 ANGLE_NOISE_DEG = 2.0
 SPEED_NOISE = 0.04
@@ -78,23 +79,19 @@ def on_target(x: float, y: float) -> bool:
     return math.dist((x, y), TARGET) <= TARGET_RADIUS_MM
 
 
-def fail_tag(state: dict[str, Any], outcome: PushOutcome) -> str | None:
-    """Why a push did not do what it was aimed to do (None: it did)."""
+def fail_tag(outcome: PushOutcome) -> str | None:
+    """Why a push did not bring the ball nearer the target along the course (None: it did)."""
     if outcome.collided:
         return "collision"
     if outcome.off_table:
         return "off_table"
     if outcome.stuck:
         return "stuck"
-    aim = AIMS.get(str(state.get("aim")))
-    if aim is None:
-        return None if outcome.travelled_mm > 10 else "short"
-    before, after = math.dist(outcome.start, aim), math.dist(outcome.end, aim)
-    if on_target(*outcome.end) or after <= (1.0 - MIN_GAIN) * before:
+    if on_target(*outcome.end):
         return None
-    if outcome.bounced:
-        return "rebound"
-    return "overshoot" if outcome.travelled_mm > before else "short"
+    if course_distance(*outcome.start) - course_distance(*outcome.end) >= MIN_GAIN_MM:
+        return None
+    return "rebound" if outcome.bounced else "no_progress"
 
 
 def _args(push: Push | None) -> dict[str, Any]:
@@ -206,7 +203,7 @@ class BallNavigationEnv(gym.Env[dict[str, Any], str]):
                 off_table=outcome.off_table,
                 stuck=outcome.stuck,
             )
-            tag = fail_tag(state, outcome)
+            tag = fail_tag(outcome)
         gained = step_score(events)
         self.score += gained
         done = finished(events, self.unsafe_in_a_row)

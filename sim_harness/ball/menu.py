@@ -10,6 +10,7 @@ push's points are safe) and the push itself; the ball's physics are not in it.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -113,6 +114,22 @@ def aims(x: float, y: float) -> list[str]:
     else:
         names = ["target"]
     return [n for n in names if math.dist((x, y), AIMS[n]) > 40]
+
+
+def _via(point: tuple[float, float], *waypoints: tuple[float, float]) -> float:
+    legs = [point, *waypoints, TARGET]
+    return sum(math.dist(a, b) for a, b in itertools.pairwise(legs))
+
+
+def course_distance(x: float, y: float) -> float:
+    """How far the ball still has to go: through the hole, round the middle block (over or
+    under it, whichever is shorter from here), to the target."""
+    top, bottom = AIMS["around_top"], AIMS["around_bottom"]
+    if not past_archway(x):
+        return _via((x, y), (ARCH_X0, HOLE[1]), AIMS["hole"], top)
+    if x < MIDDLE.x1 and MIDDLE.y0 - BALL_RADIUS_MM < y < MIDDLE.y1 + BALL_RADIUS_MM:
+        return min(_via((x, y), top), _via((x, y), bottom))
+    return math.dist((x, y), TARGET)
 
 
 def _segment_distance(a: tuple[float, float], b: tuple[float, float], box: Box) -> float:

@@ -32,7 +32,11 @@ PUSHER_Z = 0.05  # centre height of the pusher's cylinder (10 to 90 mm)
 
 def _box_xml(box: Box, name: str, z0_mm: float = 0.0, extra: str = "") -> str:
     half = ((box.x1 - box.x0) / 2000, (box.y1 - box.y0) / 2000, box.height_mm / 2000)
-    centre = ((box.x0 + box.x1) / 2000, (box.y0 + box.y1) / 2000, (z0_mm + box.height_mm / 2) / 1000)
+    centre = (
+        (box.x0 + box.x1) / 2000,
+        (box.y0 + box.y1) / 2000,
+        (z0_mm + box.height_mm / 2) / 1000,
+    )
     return (
         f'<geom name="{name}" type="box" size="{half[0]} {half[1]} {half[2]}" '
         f'pos="{centre[0]} {centre[1]} {centre[2]}" {extra}/>'
