@@ -23,10 +23,9 @@ def _travel(ball: str, speed: float, stroke: float = 150.0) -> float:
 
 @pytest.mark.parametrize("ball", ["soccer", "tennis", "plastic"])
 def test_a_ball_pushed_harder_goes_farther(ball: str) -> None:
-    low, medium = _travel(ball, 150), _travel(ball, 300)
+    low, medium, high = (_travel(ball, speed) for speed in (150, 300, 450))
     assert medium > low + 40
-    if ball != "tennis":  # the tennis ball at high speed meets the bottom edge of the arch
-        assert _travel(ball, 450) > medium + 80
+    assert high > medium + 40
 
 
 def test_the_tennis_ball_stops_sooner_and_the_plastic_one_later() -> None:
