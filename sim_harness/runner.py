@@ -93,7 +93,12 @@ def _planner(cell: Cell, task: Task) -> Any:
     if cell.planner == "openai":
         from sim_harness.planners.chat import ChatPlanner
 
-        return ChatPlanner(**cell.openai)
+        return ChatPlanner(
+            **cell.openai,
+            max_tokens=task.chat_max_tokens,
+            task=task.planner_task,
+            actions=task.action_menu,
+        )
     raise ValueError(f"unknown planner {cell.planner!r}")
 
 

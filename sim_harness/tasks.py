@@ -41,6 +41,7 @@ class Task:
     make_prior: Callable[[dict[str, float]], Any]  # the prior planner, from its parameters
     prior_params: Callable[[dict[str, float]], dict[str, float]]  # them all, for the results
     scored: bool = False  # whether episodes have a score besides success
+    chat_max_tokens: int = 32  # the reply length the ``openai`` planner allows for an action
 
 
 def _brick() -> Task:
@@ -98,13 +99,14 @@ def _ball() -> Task:
         levels=tuple(BALLS),
         default_level="soccer",
         conditions=("none", *ABLATIONS),
-        planners=("prior",),
+        planners=("prior", "openai"),
         make_env=lambda level, executor: BallNavigationEnv(level),
         reset_options=lambda seed, level, drifted: {"episode": make_episode(seed, level)},
         failure_kind=failure_kind,
         make_prior=lambda params: BallPriorPlanner(BallPriorParams(**params)),
         prior_params=lambda params: BallPriorParams(**params).as_dict(),
         scored=True,
+        chat_max_tokens=64,
     )
 
 

@@ -94,6 +94,16 @@ def fail_tag(outcome: PushOutcome) -> str | None:
     return "rebound" if outcome.bounced else "no_progress"
 
 
+def _line(text: str, state: dict[str, Any]) -> str:
+    """A candidate push as the planner's prompt lists it, with what the camera shows of it."""
+    return (
+        f"- {text}: aim {state['aim']}, {state['aim_distance_mm']} mm away, "
+        f"{state['speed_mm_s']} mm/s, {state['stroke_mm']} mm stroke, "
+        f"{'clear' if state['path_clear'] else 'blocked'} way, "
+        f"{'safe' if state['points_safe'] else 'unsafe'} points"
+    )
+
+
 def _args(push: Push | None) -> dict[str, Any]:
     if push is None:
         return {}
@@ -140,7 +150,8 @@ class BallNavigationEnv(gym.Env[dict[str, Any], str]):
                 f"{'past' if self.passed else 'before'} the archway; step {self.steps + 1} of 6. "
                 "The archway runs down the table at x=300-340 with its hole at y=385-495; the "
                 "middle block spans x=540-620, y=360-580; the low bottom block x=420-780, "
-                "y=700-830; the target is centred at (y=440, x=840)."
+                "y=700-830; the target is centred at (y=440, x=840).\nCandidate pushes:\n"
+                + "\n".join(_line(text, state) for text, state in self._menu.items())
             )
         }
 
@@ -154,7 +165,8 @@ class BallNavigationEnv(gym.Env[dict[str, Any], str]):
         self.rng = random.Random(episode.noise_seed)
         self.steps = self.score = self.unsafe_in_a_row = 0
         self.passed = False
-        return self._observe(), {"candidates": self._candidates(), "episode": episode}
+        offered = self._candidates()
+        return self._observe(), {"candidates": offered, "episode": episode}
 
     def _state(self, text: str, push: Push | None) -> dict[str, Any]:
         if text in self._menu:
@@ -207,6 +219,9 @@ class BallNavigationEnv(gym.Env[dict[str, Any], str]):
         gained = step_score(events)
         self.score += gained
         done = finished(events, self.unsafe_in_a_row)
+        if done:
+            self._menu = {}
+        offered = [] if done else self._candidates()
         info = {
             "symbolic_state": state,
             "error_code": -1 if unsafe else 0,
@@ -218,6 +233,6 @@ class BallNavigationEnv(gym.Env[dict[str, Any], str]):
             "step_score": gained,
             "score": self.score,
             "ball": self.position,
-            "candidates": [] if done else self._candidates(),
+            "candidates": offered,
         }
         return self._observe(), float(gained), events.on_target, done and not events.on_target, info

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from physmem_client.chat import Endpoint, complete
@@ -51,9 +51,13 @@ class ChatPlanner:
         api_key: str | None = None,
         timeout_seconds: float = 60.0,
         max_tokens: int = 32,
+        task: str = PLANNER_TASK,
+        actions: Mapping[str, str] = ACTION_MENU,
     ) -> None:
         self.endpoint = Endpoint(base_url, model, api_key, timeout_seconds, max_retries=2)
         self.max_tokens = max_tokens
+        self.task = task  # what the model is told of the task and its actions
+        self.actions = dict(actions)
         self.prompt_tokens = 0
         self.completion_tokens = 0
         self.invalid = 0
@@ -68,8 +72,8 @@ class ChatPlanner:
         context = memory.decision_context(candidates)
         guidance = [] if context is not None else memory.prompt_text(candidates).splitlines()
         return compose(
-            task=PLANNER_TASK,
-            actions=ACTION_MENU,
+            task=self.task,
+            actions=self.actions,
             state=observation,
             context=context,
             guidance=[g for g in guidance if g.strip()],

@@ -81,3 +81,28 @@ def test_bench_writes_ball_results_per_seed_and_a_plot(
     ]  # fmt: skip
     assert "| soccer | PhysMem (full) | 2 |" in capsys.readouterr().out
     assert (tmp_path / "ball-learning.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_openai_planner_answers_from_the_listed_pushes(tmp_path: Path) -> None:
+    from sim_harness.ball.env import make_episode
+    from sim_harness.ball.menu import push_for
+    from sim_harness.runner import episode_seed
+    from tests.chat_server import Answer, chat_server
+
+    first = push_for(make_episode(episode_seed(1, 0)).start, "pre_archway", "low", "short")
+    out = tmp_path / "chat.json"
+    with chat_server() as chat:
+        chat.script(Answer(text=json.dumps({"action": first.text})))
+        code = main(
+            ["bench", "--task", "ball", "--episodes", "1", "--conditions", "physmem",
+             "--planner", "openai", "--openai-base-url", chat.base_url, "--openai-model", "m",
+             "--workers", "1", "--out", str(out), "--no-progress"]
+        )  # fmt: skip
+        prompts = chat.user_texts()
+    assert code == 0
+    result = json.loads(out.read_text())["results"][0]
+    assert result["planner"] == "openai"
+    assert "## Task" in prompts[0]
+    assert "Push the ball through the archway" in prompts[0]
+    assert f"- {first.text}: aim pre_archway" in prompts[0]  # the pushes it may choose from
+    assert result["curve"][0]["steps"] >= 1
