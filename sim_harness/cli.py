@@ -88,6 +88,9 @@ def parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--openai-base-url", default=os.environ.get("PHYSMEM_SIM_OPENAI_BASE_URL"))
     bench.add_argument("--openai-model", default=os.environ.get("PHYSMEM_SIM_OPENAI_MODEL"))
+    bench.add_argument(
+        "--trace", action="store_true", help="ball: keep every step (state, score) in the results"
+    )
     bench.add_argument("--no-progress", action="store_true")
     bench.set_defaults(handler=run_bench)
     report = commands.add_parser("report", help="merge results of several seeds into one table")
@@ -192,6 +195,7 @@ def run_bench(args: argparse.Namespace) -> int:
                 openai,
                 space_config=_params(args.config),
                 task=args.task,
+                trace=args.trace,
             )
             for d in levels
             for c in conditions

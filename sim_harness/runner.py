@@ -39,6 +39,7 @@ class Cell:
     openai: dict[str, Any] = field(default_factory=dict)
     space_config: dict[str, float] = field(default_factory=dict)
     task: str = "brick"  # which task (sim_harness.tasks); ``difficulty`` is one of its levels
+    trace: bool = False  # keep every step of a scored task's episodes in the results
 
     @property
     def space(self) -> str:
@@ -63,6 +64,8 @@ class EpisodeResult:
     # After a drift: inserts whose outcome contradicted a principle the drift made stale.
     stale_contradictions: int = 0
     score: float | None = None  # the episode's score, for tasks that have one
+    # On request, for scored tasks, every step: the action, its state, its score and tag.
+    trace: list[dict[str, Any]] | None = None
 
 
 def failure_kind(state: dict[str, Any], fail_tag: str | None) -> str:
@@ -181,6 +184,7 @@ def _episode(
     number = 0
     success = False
     score: float | None = None
+    trace: list[dict[str, Any]] | None = [] if task.scored and cell.trace else None
     failures: dict[str, int] = {}
     probes = 0
     contradictions = 0
@@ -212,6 +216,15 @@ def _episode(
         worked = info["error_code"] == 0 and info["progress"]
         history.append((info["action"], worked))
         acted = info["symbolic_state"]
+        if trace is not None:
+            trace.append(
+                {
+                    "action": info["action"],
+                    "state": acted,
+                    "step_score": info.get("step_score"),
+                    "fail_tag": info["fail_tag"],
+                }
+            )
         if acted.get("action_type") == "insert":
             contradictions += sum(
                 1
@@ -258,6 +271,7 @@ def _episode(
         probes=probes,
         stale_contradictions=contradictions,
         score=score,
+        trace=trace,
     )
     return result, served
 
@@ -309,8 +323,9 @@ def _total_failures(results: list[EpisodeResult]) -> dict[str, float]:
 
 def _curve(result: EpisodeResult) -> dict[str, Any]:
     row = asdict(result)
-    if row["score"] is None:
-        del row["score"]  # tasks without a score keep their results as they were
+    for key in ("score", "trace"):
+        if row[key] is None:
+            del row[key]  # tasks without a score keep their results as they were
     return row
 
 

@@ -24,7 +24,7 @@ def service() -> Iterator[tuple[str, str]]:
 def test_none_and_physmem_run_and_record_scored_episodes(service: tuple[str, str]) -> None:
     url, key = service
     results = {
-        condition: run_cell(Cell("soccer", condition, 4, 7, url, key, task="ball"))
+        condition: run_cell(Cell("soccer", condition, 4, 7, url, key, task="ball", trace=True))
         for condition in ("none", "physmem")
     }
     for result in results.values():
@@ -36,6 +36,11 @@ def test_none_and_physmem_run_and_record_scored_episodes(service: tuple[str, str
             sum(e["score"] for e in result["curve"]) / 4, abs=1e-3
         )
         assert all(1 <= e["steps"] <= 6 for e in result["curve"])
+        for episode in result["curve"]:
+            trace = episode["trace"]
+            assert len(trace) == episode["steps"]
+            assert sum(step["step_score"] for step in trace) == episode["score"]
+            assert all(step["state"]["action_type"] == "push" for step in trace)
     physmem = results["physmem"]
     assert physmem["context_reads_per_episode"] > 0
     space = Cell("soccer", "physmem", 4, 7, url, key, task="ball").space + "-physmem"
