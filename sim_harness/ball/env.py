@@ -160,6 +160,8 @@ class BallNavigationEnv(gym.Env[dict[str, Any], str]):
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         super().reset(seed=seed)
         episode: BallEpisode = (options or {}).get("episode") or make_episode(seed or 0, self.ball)
+        if episode.ball != self.ball:
+            raise ValueError(f"an episode of the {episode.ball} ball on the {self.ball} table")
         self.position = episode.start
         self.table.place(*episode.start)
         self.rng = random.Random(episode.noise_seed)
