@@ -54,5 +54,7 @@ fi
 
 .venv/bin/ruff check service clients migrations tests bench sim_harness
 .venv/bin/mypy
-# pytest exits 5 when it collects nothing; set -e turns that into a failure too.
-.venv/bin/pytest "$@"
+# pytest exits 5 when it collects nothing; set -e turns that into a failure too. The suite is
+# spread over the cores (PHYSMEM_TEST_WORKERS, default: as many as there are), a file's tests
+# on one worker so module fixtures (servers, the browser) start once.
+.venv/bin/pytest -n "${PHYSMEM_TEST_WORKERS:-auto}" --dist loadfile "$@"
