@@ -1,6 +1,7 @@
 """Context latency against the number of principles, beside /healthz on the same connection.
 
 python -m bench.context_latency [--principles 100,1000,10000] [--experiences 1000,100000]
+    [--mix equality|realistic]  (the rule shapes: bench/rule_mix.py)
 """
 
 from __future__ import annotations
@@ -18,27 +19,7 @@ import httpx
 
 from bench._http import Connection
 from bench._server import percentile, save_results, service
-
-
-def _principles(n: int) -> list[dict[str, Any]]:
-    rules = [
-        {
-            "type": "AVOID",
-            "statement": f"Avoid insert when slot {i} is taken.",
-            "actions": ["insert"],
-            "when": {"key": "slot", "op": "eq", "value": i},
-        }
-        for i in range(n - 1)
-    ]
-    rules.append(
-        {
-            "type": "AVOID",
-            "statement": "Avoid insert while the slot is blocked.",
-            "actions": ["insert"],
-            "when": {"key": "target_blocked_by_colors", "op": "nonempty"},
-        }
-    )
-    return rules
+from bench.rule_mix import MIXES, principles, state
 
 
 async def _timed_async(base_url: str, key: str, paths: list[str], n: int) -> list[list[float]]:
@@ -67,11 +48,11 @@ def _timed(client: httpx.Client, paths: list[str], n: int) -> list[list[float]]:
 
 
 def measure(
-    client: httpx.Client, principles: int, experiences: int, samples: int
+    client: httpx.Client, count: int, experiences: int, samples: int, mix: str = "equality"
 ) -> dict[str, Any]:
-    space = f"c{principles}-{experiences}"
+    space = f"c{count}-{experiences}-{mix}"
     client.post("/v1/spaces", json={"name": space, "task": {"name": space}}).raise_for_status()
-    rules = _principles(principles)
+    rules = principles(count, mix)
     for start in range(0, len(rules), 5000):
         client.post(
             f"/v1/spaces/{space}/import", json={"principles": rules[start : start + 5000]}
@@ -84,15 +65,15 @@ def measure(
                 "episode": str((start + i) // 20),
                 "action": {"type": "insert"},
                 "outcome": {"success": rng.random() < 0.5},
-                "symbolic_state": {"slot": rng.randrange(50), "progress": rng.random()},
+                "symbolic_state": state(rng),
             }
             for i in range(min(1000, experiences - start))
         ]
         client.post(
             f"/v1/spaces/{space}/experiences", json={"experiences": batch}
         ).raise_for_status()
-    state = json.dumps({"action_type": "insert", "slot": 7, "target_blocked_by_colors": ["r"]})
-    params = {"action_type": "insert", "state": state}
+    asked = {**state(random.Random(2)), "slot": 7, "target_blocked_by_colors": ["r"]}
+    params = {"action_type": "insert", "state": json.dumps(asked)}
     # Memory as a cycle leaves it; the scheduler is off, so no cycle runs while timing.
     client.post(f"/v1/spaces/{space}/consolidate").raise_for_status()
     path = f"/v1/spaces/{space}/context?{urlencode(params)}"
@@ -100,7 +81,8 @@ def measure(
     context, health = _timed(client, [path, "/healthz"], samples)
     served = client.get(f"/v1/spaces/{space}/context", params=params).json()
     return {
-        "principles": principles,
+        "mix": mix,
+        "principles": count,
         "experiences": experiences,
         "context_p50_ms": round(percentile(context, 50) * 1000, 3),
         "context_p99_ms": round(percentile(context, 99) * 1000, 3),
@@ -116,6 +98,7 @@ def main() -> None:
     parser.add_argument("--principles", default="100,1000,10000")
     parser.add_argument("--experiences", default="1000")
     parser.add_argument("--samples", type=int, default=500)
+    parser.add_argument("--mix", default="equality,realistic", help=f"of {', '.join(MIXES)}")
     parser.add_argument("--out", default="bench/results/context_latency.json")
     parser.add_argument(
         "--space-cache-seconds",
@@ -135,11 +118,12 @@ def main() -> None:
             base_url=url, headers={"Authorization": f"Bearer {key}"}, timeout=120
         ) as client,
     ):
-        for experiences in (int(x) for x in args.experiences.split(",")):
-            for principles in (int(x) for x in args.principles.split(",")):
-                row = measure(client, principles, experiences, args.samples)
-                rows.append(row)
-                print(json.dumps(row))
+        for mix in args.mix.split(","):
+            for experiences in (int(x) for x in args.experiences.split(",")):
+                for count in (int(x) for x in args.principles.split(",")):
+                    row = measure(client, count, experiences, args.samples, mix)
+                    rows.append(row)
+                    print(json.dumps(row), flush=True)
     save_results(Path(args.out), rows)
 
 

@@ -20,6 +20,7 @@ from typing import Any
 from sqlalchemy.orm import Session
 
 from service.db.session import Committed
+from service.loop.gates import GateIndex, gates_of
 from service.loop.rules import RuleView, index_key
 from service.models import Rule, Space
 from service.operations.probes import ProbeDesk
@@ -58,10 +59,12 @@ class Snapshot:
     rules: tuple[ServedRuleData, ...]
     by_id: dict[str, ServedRuleData]
     # Rules by the action they speak about (None: about every action), split into those that
-    # require some key to equal some value (indexed by their first such equality) and the rest.
+    # require some key to equal some value (indexed by their first such equality) and the rest,
+    # which a state meets through their gates (see service/loop/gates.py).
     loose: dict[str | None, tuple[ServedRuleData, ...]]
     keyed: dict[str | None, dict[tuple[str, Slot], tuple[ServedRuleData, ...]]]
     clock: int  # the space's episode clock when the rules' importance was read
+    gated: dict[str | None, GateIndex]
 
     def candidates(
         self, action: str | None, state: Mapping[str, Any] | None
@@ -74,12 +77,15 @@ class Snapshot:
         )
         found: list[ServedRuleData] = []
         for group in groups:
-            found.extend(self.loose.get(group, ()))
+            loose = self.loose.get(group, ())
             keyed = self.keyed.get(group, {})
             if state is None:
+                found.extend(loose)
                 for rules in keyed.values():
                     found.extend(rules)
                 continue
+            if loose:
+                found.extend(loose[i] for i in self.gated[group].meets(state))
             for key, value in state.items():
                 slot = index_key(value)
                 if slot is not None:
@@ -129,6 +135,7 @@ def _indexed(data: tuple[ServedRuleData, ...], clock: int) -> Snapshot:
         {k: tuple(v) for k, v in loose.items()},
         {a: {k: tuple(v) for k, v in groups.items()} for a, groups in keyed.items()},
         clock,
+        {k: GateIndex(gates_of(r.when) for r in v) for k, v in loose.items()},
     )
 
 
