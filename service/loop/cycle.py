@@ -24,6 +24,7 @@ from service.loop.attribution import (
     rejudged,
 )
 from service.loop.clustering import cluster
+from service.loop.gates import StateIndex
 from service.loop.rules import Observed, RuleView, consistent, fingerprint, index_key
 from service.loop.verification import (
     Thresholds,
@@ -110,6 +111,7 @@ class _Index:
                 if indexed is not None:
                     self.by_value.setdefault((key, indexed), set()).add(n)
         self._position = {s.case.id: n for n, s in enumerate(experiences)}
+        self._gated = StateIndex([s.case.state for s in experiences])
         self._ids: dict[str | None, list[int]] = {}
         self._failed: dict[str | None, list[int]] = {}
         groups: dict[str | None, list[int]] = {None: list(range(len(experiences)))}
@@ -135,6 +137,9 @@ class _Index:
             pool = [n for n in pool if n in having]
             if not pool:
                 break
+        if rule.gates and not rule.requires:
+            passing = self._gated.passing(rule.gates)
+            pool = [n for n in pool if n in passing]
         return sorted(pool)
 
     def after(self, rule: RuleView, through: int) -> tuple[int, int]:

@@ -19,7 +19,7 @@ returns is the given order with the rules that cannot match taken out.
 from __future__ import annotations
 
 from bisect import bisect_left, bisect_right
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -159,3 +159,69 @@ class GateIndex:
                 if below is not None:
                     found.update(below.positions[bisect_left(below.bounds, number) :])
         return sorted(found)
+
+
+class _Column:
+    """One key over a list of states: which of them pass each gate on it."""
+
+    def __init__(self, states: Sequence[Mapping[str, Any]], key: str) -> None:
+        self.present: list[int] = []
+        self.sized: list[int] = []
+        self.empty: list[int] = []
+        self.strings: list[int] = []
+        self.exact: dict[tuple[str, Any], list[int]] = {}
+        self.items: dict[tuple[str, Any], list[int]] = {}
+        numbers: list[tuple[float, int]] = []
+        for position, state in enumerate(states):
+            present, value = value_at(state, key)
+            if not present:
+                continue
+            self.present.append(position)
+            slot = index_key(value)
+            if slot is not None:
+                self.exact.setdefault(slot, []).append(position)
+            if isinstance(value, str | list | tuple | dict):
+                (self.sized if value else self.empty).append(position)
+            if isinstance(value, list | tuple):
+                for item in dict.fromkeys(i for i in map(index_key, value) if i is not None):
+                    self.items.setdefault(item, []).append(position)
+            elif isinstance(value, str):
+                self.strings.append(position)
+            if _is_number(value):
+                numbers.append((float(value), position))
+        numbers.sort()
+        self.numbers = [n for n, _ in numbers]
+        self.numbered = [p for _, p in numbers]
+
+    def passing(self, kind: str, detail: Any) -> Sequence[int]:
+        if kind == "eq":
+            return self.exact.get(detail, ())
+        if kind == "contains":
+            return [*self.items.get(detail, ()), *self.strings]
+        if kind == "sized":
+            return self.sized
+        if kind == "empty":
+            return self.empty
+        if kind == "above":  # numbers at or above the bound
+            return self.numbered[bisect_left(self.numbers, detail) :]
+        if kind == "below":
+            return self.numbered[: bisect_right(self.numbers, detail)]
+        return self.present
+
+
+class StateIndex:
+    """The other way round: a list of states, and for a rule's gates the positions of those
+    that pass one (each key indexed the first time a gate asks about it)."""
+
+    def __init__(self, states: Sequence[Mapping[str, Any]]) -> None:
+        self._states = states
+        self._columns: dict[str, _Column] = {}
+
+    def passing(self, gates: tuple[Gate, ...]) -> set[int]:
+        found: set[int] = set()
+        for kind, key, detail in gates:
+            column = self._columns.get(key)
+            if column is None:
+                column = self._columns[key] = _Column(self._states, key)
+            found.update(column.passing(kind, detail))
+        return found

@@ -44,6 +44,8 @@ class RuleView:
     recent: tuple[bool, ...] = field(default=())
     # Equalities any matching state must have (see `required_equalities`), for indexing.
     requires: tuple[tuple[str, Any], ...] = ()
+    # One of these must hold in any matching state (see service/loop/gates.py); None: none.
+    gates: tuple[tuple[str, str, Any], ...] | None = None
 
     @property
     def verifiable(self) -> bool:

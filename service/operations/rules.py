@@ -15,6 +15,7 @@ from service.db.base import utcnow
 from service.errors import Conflict, Invalid, NotFound
 from service.loop.attribution import Record, seeded
 from service.loop.forgetting import importance_at
+from service.loop.gates import gates_of
 from service.loop.retrieval import confidence_tier, recent_resonance
 from service.loop.rules import Arm, RuleView, fingerprint, matcher_for, required_equalities
 from service.models import Rule, RuleChange, Space
@@ -106,6 +107,7 @@ def view(rule: Rule) -> RuleView:
         arms=tuple(Arm(matcher_for(a.get("when")), str(a["expect"])) for a in rule.arms),
         recent=tuple(bool(x) for x in rule.recent),
         requires=required_equalities(rule.when),
+        gates=gates_of(rule.when),
     )
 
 

@@ -10,7 +10,7 @@ from typing import Any
 
 from physmem_client.predicates import compile_predicate
 
-from service.loop.gates import GateIndex, gates_of
+from service.loop.gates import GateIndex, StateIndex, gates_of
 
 VECTORS = json.loads((Path(__file__).parents[1] / "data" / "predicates.json").read_text())
 
@@ -127,3 +127,21 @@ def test_gates_by_shape() -> None:
     assert index.meets({"blocked": ["blue"], "speed": 100, "k": 1}) == [0, 3, 4, 5]
     # True is not 1 in the rule language, and a missing key meets no condition on it.
     assert index.meets({"k": True}) == [5]
+
+
+def test_the_state_index_finds_every_state_a_rule_matches() -> None:
+    rng = random.Random(11)
+    pruned = 0
+    for _ in range(40):
+        states = [_state(rng) for _ in range(60)]
+        index = StateIndex(states)
+        for _ in range(40):
+            predicate = _predicate(rng)
+            gates = gates_of(predicate)
+            if gates is None:
+                continue
+            test = compile_predicate(predicate)
+            passing = index.passing(gates)
+            assert {n for n, s in enumerate(states) if test(s)} <= passing, predicate
+            pruned += len(states) - len(passing)
+    assert pruned > 40 * 40 * 60 * 0.2
