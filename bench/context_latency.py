@@ -80,6 +80,8 @@ def measure(
     _timed(client, [path], 50)  # warm the cache
     context, health = _timed(client, [path, "/healthz"], samples)
     served = client.get(f"/v1/spaces/{space}/context", params=params).json()
+    # The cycle tests the imported rules on the experiences: the tiers they are served in.
+    tiers = client.get(f"/v1/spaces/{space}/stats").json()["tiers"]
     return {
         "mix": mix,
         "principles": count,
@@ -90,6 +92,7 @@ def measure(
         "healthz_p99_ms": round(percentile(health, 99) * 1000, 3),
         "ratio_p50": round(percentile(context, 50) / percentile(health, 50), 2),
         "served": len(served["principles"]),
+        "tiers_after_cycle": tiers,
     }
 
 
