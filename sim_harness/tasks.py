@@ -110,7 +110,46 @@ def _ball() -> Task:
     )
 
 
-TASKS: dict[str, Callable[[], Task]] = {"brick": _brick, "ball": _ball}
+def _parts() -> Task:
+    from sim_harness.memory import ABLATIONS
+    from sim_harness.parts.env import (
+        ACTION_MENU,
+        LEVELS,
+        PLANNER_TASK,
+        PartsOrganizationEnv,
+        failure_kind,
+        make_episode,
+    )
+    from sim_harness.planners.parts_prior import PartsPriorParams, PartsPriorPlanner
+
+    return Task(
+        name="parts",
+        card=TaskCard(
+            name="parts-organization",
+            description=(
+                "Place six parts one after the other on a 3 x 10 grid, covering as few cells "
+                "as possible; some parts can share cells where one reaches over the other."
+            ),
+            actions=["place"],
+            key_properties=["part", "rotation", "shared_cells", "neighbour_height", "in_window"],
+        ),
+        planner_task=PLANNER_TASK,
+        action_menu=ACTION_MENU,
+        levels=LEVELS,
+        default_level="standard",
+        conditions=("none", *ABLATIONS),
+        planners=("prior", "openai"),
+        make_env=lambda level, executor: PartsOrganizationEnv(level),
+        reset_options=lambda seed, level, drifted: {"episode": make_episode(seed, level)},
+        failure_kind=failure_kind,
+        make_prior=lambda params: PartsPriorPlanner(PartsPriorParams(**params)),
+        prior_params=lambda params: PartsPriorParams(**params).as_dict(),
+        scored=True,
+        chat_max_tokens=64,
+    )
+
+
+TASKS: dict[str, Callable[[], Task]] = {"brick": _brick, "ball": _ball, "parts": _parts}
 
 
 def task_named(name: str) -> Task:
