@@ -24,6 +24,7 @@ from typing import Any
 
 from sim_harness.ball.report import ball_table, write_ball_plots
 from sim_harness.memory import CONDITIONS
+from sim_harness.parts.report import parts_table, write_parts_plots
 from sim_harness.report import merge, table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
 from sim_harness.tasks import TASKS, task_named
@@ -49,7 +50,8 @@ def parser() -> argparse.ArgumentParser:
         "--difficulty",
         default=None,
         help="comma-separated levels: brick easy, medium (default), hard; "
-        "ball the ball: soccer (default), tennis, plastic",
+        "ball the ball: soccer (default), tennis, plastic; parts the tray: standard "
+        "(default), ood",
     )
     bench.add_argument("--episodes", type=int, default=100)
     bench.add_argument(
@@ -212,6 +214,9 @@ def run_bench(args: argparse.Namespace) -> int:
     if args.task == "ball":
         print(ball_table(results))
         written = write_ball_plots(results, plots, args.out.stem)
+    elif args.task == "parts":
+        print(parts_table(results))
+        written = write_parts_plots(results, plots, args.out.stem)
     else:
         print(table(results))
         written = write_plots(results, plots, args.out.stem)

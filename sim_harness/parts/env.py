@@ -96,7 +96,11 @@ class PartsOrganizationEnv(gym.Env[dict[str, Any], str]):
         part = ORDER[self.index] if self.index < len(ORDER) else "none"
         lines = [
             f"- {text}: {s['new_cells']} new cells, {s['shared_cells']} shared"
-            + (f" with {s['neighbour']} (height {s['neighbour_height']})" if s["shared_cells"] else "")
+            + (
+                f" with {s['neighbour']} (height {s['neighbour_height']})"
+                if s["shared_cells"]
+                else ""
+            )
             for text, s in self._menu.items()
         ]
         return {

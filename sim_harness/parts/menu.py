@@ -87,9 +87,7 @@ def state(tray: Tray, plan: Plan) -> dict[str, Any]:
     holders = [h for cell in shared for h in tray.holders(cell)]
     names = [item.name for item, _, _ in holders]
     neighbour = max(set(names), key=names.count) if names else "none"
-    near = {
-        (r + dr, c + dc) for r, c in grid for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0))
-    }
+    near = {(r + dr, c + dc) for r, c in grid for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0))}
     return {
         "action_type": "place",
         "part": plan.part.name,

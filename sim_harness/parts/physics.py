@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from sim_harness.parts.shapes import LEVEL_MM, LEVELS
+from sim_harness.parts.shapes import LEVEL_MM
 from sim_harness.parts.tray import COLUMNS, ROWS, Cell, Placed
 
 CELL_MM = 40.0

@@ -15,7 +15,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 LEVEL_MM = 10.0  # one height level
-LEVELS = 3  # a part stands at most this many levels tall
 Profile = tuple[int, int]  # the levels a cell fills, [bottom, top)
 FULL: Profile = (0, 3)
 LOW: Profile = (0, 1)  # a foot on the floor

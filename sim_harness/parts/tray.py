@@ -82,9 +82,7 @@ class Tray:
         return max(0, span[0] - min(columns), max(columns) - span[1])
 
     def holders(self, cell: Cell) -> list[tuple[Placed, str, Profile]]:
-        return [
-            (item, *item.cells[cell]) for item in self.placed if cell in item.cells
-        ]
+        return [(item, *item.cells[cell]) for item in self.placed if cell in item.cells]
 
     def height(self, cell: Cell) -> int:
         """How tall the cell looks from above, in levels (0: empty)."""
