@@ -129,7 +129,8 @@ def plans(tray: Tray, part: Part) -> list[Plan]:
                 if max(columns) > COLUMNS or (max(rows) == ROWS and max(columns) == COLUMNS):
                     continue
                 off = max(rows) == ROWS or max(columns) == COLUMNS
-                if off or valid(tray, plan) or tray.beyond(cells) == WINDOW + 1:
+                near = tray.beyond(cells) <= WINDOW + 1
+                if valid(tray, plan) or (near and (off or tray.beyond(cells) == WINDOW + 1)):
                     offered.append(plan)
     return offered
 
