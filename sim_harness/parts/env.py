@@ -48,6 +48,9 @@ SUCCESS_SLACK = 1
 
 @dataclass(frozen=True)
 class PartsEpisode:
+    """An episode's start. The parts come in their fixed order and the tray is the level's,
+    so every episode starts alike; they differ in the planner's draws."""
+
     level: str
 
 

@@ -95,12 +95,15 @@ def scene_xml(placed: Iterable[Placed], new: Placed) -> str:
 
 
 def _deepest(model: mujoco.MjModel, data: mujoco.MjData, body: int) -> float:
-    """The deepest penetration (mm) of the part into anything else, 0 if none."""
+    """The deepest penetration (mm) of the part into a placed part or a wall (the floor it
+    rests on does not count), 0 if none."""
+    floor = model.geom("floor").id
     deepest = 0.0
     for i in range(data.ncon):
         contact = data.contact[i]
-        bodies = {int(model.geom_bodyid[contact.geom1]), int(model.geom_bodyid[contact.geom2])}
-        if body in bodies and len(bodies) == 2:
+        geoms = {int(contact.geom1), int(contact.geom2)}
+        bodies = {int(model.geom_bodyid[g]) for g in geoms}
+        if body in bodies and len(bodies) == 2 and floor not in geoms:
             deepest = max(deepest, -float(contact.dist) * 1000)
     return deepest
 
@@ -124,7 +127,7 @@ def check(placed: Sequence[Placed], new: Placed) -> Placement:
         mujoco.mj_step(model, data)
     z_axis = float(data.xmat[body][8])
     tilt = math.degrees(math.acos(max(-1.0, min(1.0, z_axis))))
-    shift = float(np.linalg.norm(data.qpos[:3] - (0.0, 0.0, 0.0))) * 1000
+    shift = float(np.linalg.norm(data.qpos[:3])) * 1000  # from its rest on the floor
     if _deepest(model, data, body) > TOLERANCE_MM:
         return Placement(False, "collision", 0.0, tilt, shift)
     flat = tilt <= MAX_TILT_DEG and shift <= MAX_SHIFT_MM
