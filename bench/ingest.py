@@ -1,12 +1,15 @@
 """Ingest: experiences a second, one per POST and in batches, on SQLite or PostgreSQL.
 
 python -m bench.ingest [--count 20000] [--batch 500] [--database-url postgresql://...]
+    [--principles 10000 --mix equality|realistic]  (served rules each experience is checked
+    against for its resonance; the shapes: bench/rule_mix.py)
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import random
 import time
 from pathlib import Path
 from typing import Any
@@ -14,9 +17,11 @@ from typing import Any
 import httpx
 
 from bench._server import save_results, service
+from bench.rule_mix import MIXES, principles, state
 
 
-def _items(prefix: str, n: int) -> list[dict[str, Any]]:
+def _items(prefix: str, n: int, mix: str | None) -> list[dict[str, Any]]:
+    rng = random.Random(prefix)
     return [
         {
             "client_id": f"{prefix}-{i}",
@@ -24,7 +29,9 @@ def _items(prefix: str, n: int) -> list[dict[str, Any]]:
             "step": i % 20,
             "action": {"type": "insert"},
             "outcome": {"success": i % 3 == 0},
-            "symbolic_state": {
+            "symbolic_state": state(rng)
+            if mix == "realistic"
+            else {
                 "action_type": "insert",
                 "slot": i % 50,
                 "target_blocked_by_colors": ["red"] if i % 4 else [],
@@ -40,6 +47,8 @@ def main() -> None:
     parser.add_argument("--single", type=int, default=2000)
     parser.add_argument("--batch", type=int, default=500)
     parser.add_argument("--database-url")
+    parser.add_argument("--principles", type=int, default=0, help="imported before timing")
+    parser.add_argument("--mix", default="equality", choices=MIXES)
     parser.add_argument("--out", default="bench/results/ingest.json")
     args = parser.parse_args()
     with (
@@ -56,12 +65,17 @@ def main() -> None:
             "/v1/spaces",
             json={"name": "ingest", "task": {"name": "ingest"}, "config": {"n_max": 10**7}},
         ).raise_for_status()
-        single = _items("s", args.single)
+        rules = principles(args.principles, args.mix) if args.principles else []
+        for start in range(0, len(rules), 5000):
+            client.post(
+                "/v1/spaces/ingest/import", json={"principles": rules[start : start + 5000]}
+            ).raise_for_status()
+        single = _items("s", args.single, args.mix)
         started = time.perf_counter()
         for item in single:
             client.post("/v1/spaces/ingest/experiences", json=item).raise_for_status()
         single_rate = len(single) / (time.perf_counter() - started)
-        batched = _items("b", args.count)
+        batched = _items("b", args.count, args.mix)
         started = time.perf_counter()
         for start in range(0, len(batched), args.batch):
             client.post(
@@ -71,6 +85,8 @@ def main() -> None:
         batch_rate = len(batched) / (time.perf_counter() - started)
     result = {
         "database": "postgresql" if args.database_url else "sqlite",
+        "principles": args.principles,
+        "mix": args.mix,
         "single_per_s": round(single_rate, 1),
         "batched_per_s": round(batch_rate, 1),
         "batch": args.batch,
@@ -79,7 +95,13 @@ def main() -> None:
     print(json.dumps(result))
     out = Path(args.out)
     previous = json.loads(out.read_text()) if out.exists() else []
-    save_results(out, [r for r in previous if r["database"] != result["database"]] + [result])
+    same = ("database", "principles", "mix")
+    kept = [
+        r
+        for r in previous
+        if any(r.get(k, d) != result[k] for k, d in zip(same, ("", 0, "equality"), strict=True))
+    ]
+    save_results(out, [*kept, result])
 
 
 if __name__ == "__main__":
