@@ -110,7 +110,46 @@ def _ball() -> Task:
     )
 
 
-TASKS: dict[str, Callable[[], Task]] = {"brick": _brick, "ball": _ball}
+def _stack() -> Task:
+    from sim_harness.memory import ABLATIONS
+    from sim_harness.planners.stack_prior import StackPriorParams, StackPriorPlanner
+    from sim_harness.stack.env import (
+        ACTION_MENU,
+        PLANNER_TASK,
+        StackingEnv,
+        failure_kind,
+        make_episode,
+    )
+    from sim_harness.stack.sets import STONE_SETS
+
+    return Task(
+        name="stack",
+        card=TaskCard(
+            name="balanced-stacking",
+            description=(
+                "Stack five balance stones into one stable tower: +i for a stone that stays "
+                "on layer i, -2 for every stone that falls (a fall ends the episode)."
+            ),
+            actions=["stack"],
+            key_properties=["surface", "shape", "size", "layer", "support_shape", "offset_mm"],
+        ),
+        planner_task=PLANNER_TASK,
+        action_menu=ACTION_MENU,
+        levels=tuple(STONE_SETS),
+        default_level="seen",
+        conditions=("none", *ABLATIONS),
+        planners=("prior", "openai"),
+        make_env=lambda level, executor: StackingEnv(level),
+        reset_options=lambda seed, level, drifted: {"episode": make_episode(seed, level)},
+        failure_kind=failure_kind,
+        make_prior=lambda params: StackPriorPlanner(StackPriorParams(**params)),
+        prior_params=lambda params: StackPriorParams(**params).as_dict(),
+        scored=True,
+        chat_max_tokens=48,
+    )
+
+
+TASKS: dict[str, Callable[[], Task]] = {"brick": _brick, "ball": _ball, "stack": _stack}
 
 
 def task_named(name: str) -> Task:

@@ -20,6 +20,7 @@ from sim_harness.stack.stones import (
     BALLAST_SHARE,
     DENSITY,
     FRICTION,
+    PENT_TILT_DEG,
     TABLE_FRICTION,
     Stone,
     geoms_xml,
@@ -38,7 +39,7 @@ PARK_STEP = 0.25
 
 def _friction(a: float, b: float) -> str:
     mu = math.sqrt(a * b)
-    return f"{mu:.4f} {mu:.4f} 0.005 0.0001 0.0001"
+    return f"{mu:.4f} {mu:.4f} 0.005 0.002 0.002"
 
 
 def scene_xml(stones: Sequence[Stone]) -> str:
@@ -65,7 +66,7 @@ def scene_xml(stones: Sequence[Stone]) -> str:
             + "</body>"
         )
     pairs = [
-        f'<pair geom1="{a}" geom2="{b}" friction="{_friction(fa, fb)}"/>'
+        f'<pair geom1="{a}" geom2="{b}" condim="6" friction="{_friction(fa, fb)}"/>'
         for (a, fa, ia), (b, fb, ib) in itertools.combinations(colliding, 2)
         if ia != ib
     ]
@@ -175,3 +176,14 @@ class Tower:
             else:
                 moved = max(moved, shift)
         return Placement(tuple(fallen), moved, top)
+
+    def tilt_deg(self, index: int) -> float:
+        """How far the top of stone ``index`` is off level, as the side camera sees it."""
+        q = self._qpos[index]
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, self.data.qpos[q + 3 : q + 7])
+        tx, ty = self.stones[index].top_tilt
+        if self.stones[index].shape == "PENT":
+            tx, ty = math.tan(math.radians(PENT_TILT_DEG)), 0.0
+        normal = rotation.reshape(3, 3) @ np.array([-tx, -ty, 1.0])
+        return math.degrees(math.acos(min(1.0, float(normal[2] / np.linalg.norm(normal)))))

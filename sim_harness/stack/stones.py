@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 # Sliding friction of each surface, highest first (the paper's ranking 3M > BLK > WHT > WOOD
 # > PAINT). Two surfaces in contact slide on the geometric mean of theirs.
-FRICTION = {"3M": 1.2, "BLK": 0.8, "WHT": 0.55, "WOOD": 0.4, "PAINT": 0.18}
+FRICTION = {"3M": 1.2, "BLK": 0.8, "WHT": 0.5, "WOOD": 0.3, "PAINT": 0.12}
 SURFACES = tuple(FRICTION)
 TABLE_FRICTION = 0.6
 SIZES = {"S": 0.75, "M": 1.0, "L": 1.3}
@@ -40,7 +40,7 @@ TOP = {
     "OVAL": "curved",
     "TREE": "ridge",
 }
-PENT_TILT_DEG = 18.0  # the pentagon's top face slopes this much
+PENT_TILT_DEG = 12.0  # the pentagon's top face slopes this much
 DENSITY = 700.0  # kg/m^3, wood under tape
 BALLAST_SHARE = 0.35  # of a stone's mass, in its hidden off-centre lump
 
@@ -105,7 +105,7 @@ _HEIGHT = {
     "DMND_H": 28.0,
     "DMND_V": 110.0,
     "PENT": 32.0,
-    "OVAL": 56.0,
+    "OVAL": 48.0,
     "TREE": 18.0,
 }
 _TOP_AREA = {
@@ -128,7 +128,7 @@ def hidden(name: str) -> tuple[tuple[float, float], tuple[float, float]]:
     rng = random.Random(zlib.crc32(name.encode()))
     shift = (rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3))
     angle = rng.uniform(0, 2 * math.pi)
-    slope = math.tan(math.radians(rng.uniform(1.0, TOP_TILT_DEG)))
+    slope = math.tan(math.radians(rng.uniform(2.0, TOP_TILT_DEG)))
     return shift, (slope * math.cos(angle), slope * math.sin(angle))
 
 
@@ -173,7 +173,7 @@ def meshes(item: Stone, key: str) -> dict[str, list[float]]:
         # A diamond bar lying along x on a flat: 34 wide at the foot, 40 at mid height, a
         # 12 mm ridge on top.
         half, h = 65 * s, 28 * s
-        section = [(17 * s, 0.0), (20 * s, h / 2), (4 * s, h), (-4 * s, h), (-20 * s, h / 2)]
+        section = [(17 * s, 0.0), (20 * s, h / 2), (2 * s, h), (-2 * s, h), (-20 * s, h / 2)]
         section += [(-17 * s, 0.0)]
         vertices: list[float] = []
         for y, z in section:
@@ -182,7 +182,7 @@ def meshes(item: Stone, key: str) -> dict[str, list[float]]:
         return {key: vertices}
     if item.shape == "DMND_V":
         # Standing on end: a narrow diamond foot, widening to the top.
-        foot = [(8 * s, 0.0), (0.0, 6 * s), (-8 * s, 0.0), (0.0, -6 * s)]
+        foot = [(12 * s, 0.0), (0.0, 9 * s), (-12 * s, 0.0), (0.0, -9 * s)]
         head = [(15 * s, 0.0), (0.0, 11 * s), (-15 * s, 0.0), (0.0, -11 * s)]
         vertices = []
         for x, y in foot:
@@ -201,7 +201,7 @@ def geoms_xml(item: Stone, key: str) -> list[tuple[str, str]]:
     if item.shape in ("SQR", "HEX", "PENT", "DMND_H", "DMND_V"):
         found.append((f"{key}_g0", f'type="mesh" mesh="{key}"'))
     elif item.shape == "OVAL":
-        a, b, c = 45 * s / m, 32 * s / m, 28 * s / m
+        a, b, c = 45 * s / m, 34 * s / m, 24 * s / m
         found.append((f"{key}_g0", f'type="ellipsoid" size="{a} {b} {c}" pos="0 0 {c}"'))
     elif item.shape == "TREE":
         r = 9 * s / m
@@ -235,7 +235,7 @@ def _volume(item: Stone) -> float:
         "DMND_H": 130 * 30 * 28,
         "DMND_V": 0.5 * 24 * 18 * 110,
         "PENT": 2.378 * 34**2 * 32,
-        "OVAL": 4.19 * 45 * 32 * 28,
+        "OVAL": 4.19 * 45 * 34 * 24,
         "TREE": 3.14 * 81 * 150,
     }[item.shape]
     return base * s3
