@@ -23,6 +23,8 @@ from typing import Any
 
 from sim_harness.memory import Memory
 from sim_harness.planners.prior import Choice, PriorParams, memory_factor
+from sim_harness.stack.score import STONES
+from sim_harness.stack.stones import TOP, shape_key, top_area_cm2
 
 CARRIES_NOTHING = ("curved", "ridge")
 
@@ -84,35 +86,35 @@ class StackPriorPlanner:
         self._reading = self.params.reading()
 
     def _base(self, state: Mapping[str, Any], notices: bool) -> float:
+        top = TOP.get(shape_key(str(state.get("shape")), str(state.get("orientation"))))
+        more = int(state.get("layer", STONES)) < STONES
         p = self.params
         size = {"L": p.large_first, "M": p.medium_first}.get(str(state.get("size")), 1.0)
         offset = {15: p.off_centre, 30: p.far_off_centre}.get(int(state.get("offset_mm", 0)), 1.0)
         weight = size * offset
-        if notices and state.get("stones_left", 0) and state.get("top") in CARRIES_NOTHING:
+        if notices and more and top in CARRIES_NOTHING:
             weight *= 0.05
-        if notices and state.get("stones_left", 0) and state.get("top") == "tilted":
+        if notices and more and top == "tilted":
             weight *= 0.3
         return weight
 
     def _then(self, state: Mapping[str, Any]) -> dict[str, Any] | None:
-        """What a stone set on this one would act in (None: it is the last)."""
-        if not state.get("stones_left") or "stone" not in state:
+        """What a stone set on this one would act in, as far as it is known before that
+        stone is chosen (None: this is the last)."""
+        layer = int(state.get("layer", STONES))
+        if layer >= STONES or "shape" not in state:
             return None
-        then = {
+        shape, orientation = str(state["shape"]), str(state["orientation"])
+        return {
             "action_type": "stack",
-            "layer": int(state["layer"]) + 1,
-            "stones_left": int(state["stones_left"]) - 1,
+            "layer": layer + 1,
             "offset_mm": 0,
             "offset_share": 0.0,
-            "support_stone": state["stone"],
             "support_surface": state["surface"],
-            "support_shape": state["shape"],
-            "support_orientation": state["orientation"],
-            "support_size": state["size"],
-            "support_top": state["top"],
-            "support_top_area_cm2": state["top_area_cm2"],
+            "support_shape": shape,
+            "support_top": TOP[shape_key(shape, orientation)],
+            "support_top_area_cm2": top_area_cm2(shape, orientation, str(state["size"])),
         }
-        return then
 
     def choose(
         self,

@@ -69,7 +69,8 @@ def failure_kind(state: dict[str, Any], tag: str | None) -> str:
 def _line(text: str, state: dict[str, Any]) -> str:
     return (
         f"- {text}: {state['surface']} {state['shape']} {state['size']} "
-        f"{state['orientation']} onto {state['support_stone']} (layer {state['layer']}), "
+        f"{state['orientation']} onto the {state['support_surface']} {state['support_shape']} "
+        f"(layer {state['layer']}), "
         f"offset {state['offset_mm']} mm"
     )
 

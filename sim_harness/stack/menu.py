@@ -2,9 +2,10 @@
 
 A placement is the next stone and where its footprint's middle goes on the tower's top: on
 the top stone's middle, or offset along x by ``OFFSETS_MM``. The state holds what the cameras
-show: the stone's name parts, the layer, the stone underneath (its surface, shape and what
-its top offers), how far the tower's top is off level, and the offset (in mm and as a share
-of the support's half width). Where a stone's mass sits is not in it.
+show: the stone's name parts, the layer, the stone underneath (its surface, shape, what its
+top offers and how much of it), how far the tower's top is off level, and the offset (in mm
+and as a share of the support's half width). Where a stone's mass sits and how its top
+really slopes are not in it.
 """
 
 from __future__ import annotations
@@ -27,46 +28,24 @@ def state_of(
     offset_mm: int,
     tower: Sequence[Stone],
     tilt_deg: float,
-    left: int,
 ) -> dict[str, Any]:
     """The state placing ``item`` on ``tower`` (bottom first) with this offset acts in."""
     support = tower[-1] if tower else None
     state: dict[str, Any] = {
         "action_type": "stack",
-        "stone": item.name,
         "surface": item.surface,
         "shape": item.cross_section,
         "size": item.size,
         "orientation": item.orientation,
-        "top": item.top,
-        "top_area_cm2": item.top_area_cm2,
         "layer": len(tower) + 1,
-        "stones_left": left,
         "offset_mm": offset_mm,
+        "support_surface": "table" if support is None else support.surface,
+        "support_shape": "table" if support is None else support.cross_section,
+        "support_top": "flat" if support is None else support.top,
+        "support_top_area_cm2": TABLE_TOP_AREA_CM2 if support is None else support.top_area_cm2,
+        "offset_share": 0.0 if support is None else round(offset_mm / support.half_width, 2),
+        "tower_tilt_deg": round(tilt_deg),
     }
-    if support is None:
-        state.update(
-            support_stone="table",
-            support_surface="table",
-            support_shape="table",
-            support_size="table",
-            support_top="flat",
-            support_top_area_cm2=TABLE_TOP_AREA_CM2,
-            tower_tilt_deg=0,
-            offset_share=0.0,
-        )
-    else:
-        state.update(
-            support_stone=support.name,
-            support_surface=support.surface,
-            support_shape=support.cross_section,
-            support_size=support.size,
-            support_orientation=support.orientation,
-            support_top=support.top,
-            support_top_area_cm2=support.top_area_cm2,
-            tower_tilt_deg=round(tilt_deg),
-            offset_share=round(offset_mm / support.half_width, 2),
-        )
     return state
 
 
@@ -82,7 +61,7 @@ def candidates(
     found = []
     for item in remaining:
         for offset in offsets:
-            state = state_of(item, offset, tower, tilt_deg, len(remaining) - 1)
+            state = state_of(item, offset, tower, tilt_deg)
             found.append(((action_text(item, offset), state, None), (item, offset)))
     return found
 

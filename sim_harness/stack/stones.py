@@ -86,8 +86,7 @@ class Stone:
 
     @property
     def top_area_cm2(self) -> float:
-        """The area a stone above can rest on, as the wrist camera judges it."""
-        return round(_TOP_AREA[self.shape] * self.scale**2, 1)
+        return top_area_cm2(self.cross_section, self.orientation, self.size)
 
 
 _HALF_WIDTH = {
@@ -120,6 +119,16 @@ _TOP_AREA = {
 
 
 TOP_TILT_DEG = 7.0  # a flat-looking top is off level by up to this much (hidden)
+
+
+def shape_key(cross_section: str, orientation: str) -> str:
+    """The shape a name's parts stand for (DMND is a bar, lying or standing)."""
+    return f"{cross_section}_{orientation}" if cross_section == "DMND" else cross_section
+
+
+def top_area_cm2(cross_section: str, orientation: str, size: str) -> float:
+    """The area a stone above can rest on, as the wrist camera judges it."""
+    return round(_TOP_AREA[shape_key(cross_section, orientation)] * SIZES[size] ** 2, 1)
 
 
 def hidden(name: str) -> tuple[tuple[float, float], tuple[float, float]]:
