@@ -26,6 +26,7 @@ from sim_harness.ball.report import ball_table, write_ball_plots
 from sim_harness.memory import CONDITIONS
 from sim_harness.report import merge, table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
+from sim_harness.stack.report import stack_table, write_stack_plots
 from sim_harness.tasks import TASKS, task_named
 
 
@@ -49,7 +50,8 @@ def parser() -> argparse.ArgumentParser:
         "--difficulty",
         default=None,
         help="comma-separated levels: brick easy, medium (default), hard; "
-        "ball the ball: soccer (default), tennis, plastic",
+        "ball the ball: soccer (default), tennis, plastic; "
+        "stack the stones: seen (default), unseen",
     )
     bench.add_argument("--episodes", type=int, default=100)
     bench.add_argument(
@@ -212,6 +214,9 @@ def run_bench(args: argparse.Namespace) -> int:
     if args.task == "ball":
         print(ball_table(results))
         written = write_ball_plots(results, plots, args.out.stem)
+    elif args.task == "stack":
+        print(stack_table(results))
+        written = write_stack_plots(results, plots, args.out.stem)
     else:
         print(table(results))
         written = write_plots(results, plots, args.out.stem)

@@ -39,7 +39,7 @@ PARK_STEP = 0.25
 
 def _friction(a: float, b: float) -> str:
     mu = math.sqrt(a * b)
-    return f"{mu:.4f} {mu:.4f} 0.005 0.002 0.002"
+    return f"{mu:.4f} {mu:.4f} 0.005 0.0005 0.0005"
 
 
 def scene_xml(stones: Sequence[Stone]) -> str:

@@ -95,7 +95,7 @@ _HALF_WIDTH = {
     "DMND_H": 65.0,
     "DMND_V": 15.0,
     "PENT": 34.0,
-    "OVAL": 45.0,
+    "OVAL": 42.0,
     "TREE": 60.0,
 }
 _HEIGHT = {
@@ -104,7 +104,7 @@ _HEIGHT = {
     "DMND_H": 28.0,
     "DMND_V": 110.0,
     "PENT": 32.0,
-    "OVAL": 48.0,
+    "OVAL": 56.0,
     "TREE": 18.0,
 }
 _TOP_AREA = {
@@ -180,9 +180,9 @@ def meshes(item: Stone, key: str) -> dict[str, list[float]]:
         return {key: _prism(_polygon(5, 34 * s, math.pi / 2), 32 * s, (tilt, 0.0))}
     if item.shape == "DMND_H":
         # A diamond bar lying along x on a flat: 34 wide at the foot, 40 at mid height, a
-        # 12 mm ridge on top.
+        # sharp ridge on top.
         half, h = 65 * s, 28 * s
-        section = [(17 * s, 0.0), (20 * s, h / 2), (2 * s, h), (-2 * s, h), (-20 * s, h / 2)]
+        section = [(17 * s, 0.0), (20 * s, h / 2), (0.5 * s, h), (-0.5 * s, h), (-20 * s, h / 2)]
         section += [(-17 * s, 0.0)]
         vertices: list[float] = []
         for y, z in section:
@@ -210,7 +210,9 @@ def geoms_xml(item: Stone, key: str) -> list[tuple[str, str]]:
     if item.shape in ("SQR", "HEX", "PENT", "DMND_H", "DMND_V"):
         found.append((f"{key}_g0", f'type="mesh" mesh="{key}"'))
     elif item.shape == "OVAL":
-        a, b, c = 45 * s / m, 34 * s / m, 24 * s / m
+        # Stable alone (its underside curves wider than its centre of mass is high), but a
+        # stone on top lifts the centre of mass past that and the egg rolls over.
+        a, b, c = 42 * s / m, 32 * s / m, 28 * s / m
         found.append((f"{key}_g0", f'type="ellipsoid" size="{a} {b} {c}" pos="0 0 {c}"'))
     elif item.shape == "TREE":
         r = 9 * s / m
@@ -244,7 +246,7 @@ def _volume(item: Stone) -> float:
         "DMND_H": 130 * 30 * 28,
         "DMND_V": 0.5 * 24 * 18 * 110,
         "PENT": 2.378 * 34**2 * 32,
-        "OVAL": 4.19 * 45 * 34 * 24,
+        "OVAL": 4.19 * 42 * 32 * 28,
         "TREE": 3.14 * 81 * 150,
     }[item.shape]
     return base * s3
