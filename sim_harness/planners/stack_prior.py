@@ -37,9 +37,9 @@ class StackPriorParams:
 
     large_first: float = 3.0  # weight of a large stone (medium: ``medium_first``, small: 1)
     medium_first: float = 1.7
-    off_centre: float = 0.35  # weight of a 15 mm offset (the middle: 1)
-    far_off_centre: float = 0.12  # of a 30 mm offset
-    notice_top: float = 0.8  # sees that a stone's top can carry nothing, or slopes
+    off_centre: float = 0.25  # weight of a 15 mm offset (the middle: 1)
+    far_off_centre: float = 0.08  # of a 30 mm offset
+    notice_top: float = 0.9  # sees that a stone's top can carry nothing, or slopes
     grounding_noise: float = 0.05
     compliance: float = 0.9
     strength: float = 2.5
