@@ -22,8 +22,8 @@ from gymnasium import spaces
 from sim_harness.stack.menu import candidates
 from sim_harness.stack.physics import Tower
 from sim_harness.stack.score import PlacementEvents, finished, step_score, succeeded
-from sim_harness.stack.stones import Stone
 from sim_harness.stack.sets import STONE_SETS, draw
+from sim_harness.stack.stones import Stone
 
 PLANNER_TASK = (
     "Stack all five balance stones into one stable tower. Each step, choose the next stone "

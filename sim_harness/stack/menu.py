@@ -64,4 +64,3 @@ def candidates(
             state = state_of(item, offset, tower, tilt_deg)
             found.append(((action_text(item, offset), state, None), (item, offset)))
     return found
-

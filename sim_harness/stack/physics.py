@@ -50,7 +50,9 @@ def scene_xml(stones: Sequence[Stone]) -> str:
     for i, item in enumerate(stones):
         key = f"s{i}"
         for name, vertices in meshes(item, key).items():
-            assets.append(f'<mesh name="{name}" vertex="{" ".join(f"{v:.5f}" for v in vertices)}"/>')
+            assets.append(
+                f'<mesh name="{name}" vertex="{" ".join(f"{v:.5f}" for v in vertices)}"/>'
+            )
         parts = []
         for name, spec in geoms_xml(item, key):
             if name.endswith("ballast"):
@@ -100,8 +102,12 @@ class Tower:
         self.stones = list(stones)
         self.model = mujoco.MjModel.from_xml_string(scene_xml(self.stones))
         self.data = mujoco.MjData(self.model)
-        self._qpos = [self.model.jnt_qposadr[self.model.body(f"s{i}").jntadr[0]] for i in range(len(stones))]
-        self._qvel = [self.model.jnt_dofadr[self.model.body(f"s{i}").jntadr[0]] for i in range(len(stones))]
+        self._qpos = [
+            self.model.jnt_qposadr[self.model.body(f"s{i}").jntadr[0]] for i in range(len(stones))
+        ]
+        self._qvel = [
+            self.model.jnt_dofadr[self.model.body(f"s{i}").jntadr[0]] for i in range(len(stones))
+        ]
         self._body = [self.model.body(f"s{i}").id for i in range(len(stones))]
         self._table = self.model.geom("table").id
         self.placed: list[int] = []
@@ -119,10 +125,27 @@ class Tower:
         d = min(w, 30.0 * item.scale)
         best = 0.0
         geomid = np.zeros(1, dtype=np.int32)
-        for px, py in ((0, 0), (w, 0), (-w, 0), (0, d), (0, -d), (w, d), (-w, -d), (w, -d), (-w, d)):
+        for px, py in (
+            (0, 0),
+            (w, 0),
+            (-w, 0),
+            (0, d),
+            (0, -d),
+            (w, d),
+            (-w, -d),
+            (w, -d),
+            (-w, d),
+        ):
             start = np.array([(x + px) / 1000, (y + py) / 1000, 1.0])
             hit = mujoco.mj_ray(
-                self.model, self.data, start, np.array([0.0, 0.0, -1.0]), None, 1, self._body[index], geomid
+                self.model,
+                self.data,
+                start,
+                np.array([0.0, 0.0, -1.0]),
+                None,
+                1,
+                self._body[index],
+                geomid,
             )
             if hit >= 0:
                 best = max(best, (1.0 - hit) * 1000)

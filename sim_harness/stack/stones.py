@@ -250,4 +250,3 @@ def _volume(item: Stone) -> float:
         "TREE": 3.14 * 81 * 150,
     }[item.shape]
     return base * s3
-

@@ -51,7 +51,8 @@ def test_a_good_tower_scores_fifteen_and_succeeds() -> None:
     for item in episode.stones:
         _, reward, terminated, truncated, info = env.step(action_text(item, 0))
         total += reward
-    assert terminated and not truncated
+    assert terminated
+    assert not truncated
     assert info["success"]
     assert info["score"] == total == 1 + 2 + 3 + 4 + 5
 
@@ -65,7 +66,8 @@ def test_a_fall_scores_minus_two_ends_the_episode_and_names_what_the_camera_saw(
     assert len(info["candidates"]) == 4 * 3  # four stones left, three offsets each
     _, reward, terminated, truncated, info = env.step(action_text(episode.stones[1], 0))
     assert reward == -2
-    assert truncated and not terminated
+    assert truncated
+    assert not terminated
     assert info["score"] == -1
     assert info["fail_tag"] == "fell"
     state = info["symbolic_state"]
