@@ -3,7 +3,8 @@ planner.
 
 Without memory it stacks the way such a planner does before it has touched these stones: big
 stones first whatever their surface (it does not know the friction order), on the middle of
-the top stone mostly but not always, and it only sometimes notices that a stone's round or
+the top stone mostly but not always, half as likely to try again a placement that has just
+fallen as another, and it only sometimes notices that a stone's round or
 ridged top can carry nothing (an egg, a branch, a standing bar) or that a pentagon's top
 slopes. It knows nothing of where a stone's mass sits.
 
@@ -37,9 +38,10 @@ class StackPriorParams:
 
     large_first: float = 3.0  # weight of a large stone (medium: ``medium_first``, small: 1)
     medium_first: float = 1.7
-    off_centre: float = 0.25  # weight of a 15 mm offset (the middle: 1)
-    far_off_centre: float = 0.08  # of a 30 mm offset
+    off_centre: float = 0.15  # weight of a 15 mm offset (the middle: 1)
+    far_off_centre: float = 0.05  # of a 30 mm offset
     notice_top: float = 0.9  # sees that a stone's top can carry nothing, or slopes
+    retry_fallen: float = 0.5  # weight of trying again the very placement that just fell
     grounding_noise: float = 0.05
     compliance: float = 0.9
     strength: float = 2.5
@@ -134,8 +136,11 @@ class StackPriorPlanner:
                     return Choice(text, (), probe)
         weights: list[float] = []
         applied: list[list[tuple[str, str]]] = []
+        last, worked = history[-1] if history else ("", True)
         for text, state, _ in candidates:
             weight = self._base(state, notices)
+            if text == last and not worked:
+                weight *= p.retry_fallen
             used: list[tuple[str, str]] = []
             if listens:
                 seen = _misread(state, p.grounding_noise, rng)

@@ -40,7 +40,7 @@ ACTION_MENU = {
 # Execution noise of the arm: where the stone is let go (mm) and its turn (degrees).
 PLACE_NOISE_MM = 2.5
 YAW_NOISE_DEG = 4.0
-MAX_DECISIONS = 8
+MAX_DECISIONS = 11  # placements and invalid outputs
 _STACK = re.compile(r'stack\(\s*"([A-Za-z0-9_]+)"\s*,\s*(\d+)\s*\)')
 
 
@@ -86,7 +86,7 @@ class StackingEnv(gym.Env[dict[str, Any], str]):
         self.tower_model = Tower(self.episode.stones)
         self.tower: list[Stone] = []
         self.remaining: list[Stone] = []
-        self.score = self.decisions = self.invalid_in_a_row = 0
+        self.score = self.decisions = self.invalid_in_a_row = self.placements = 0
         self.rng = random.Random(0)
         self._menu: dict[str, tuple[dict[str, Any], Stone, int]] = {}
 
@@ -106,7 +106,8 @@ class StackingEnv(gym.Env[dict[str, Any], str]):
             "text": (
                 f"Tower (bottom first): {tower}; its top is {round(self._tilt())} degrees off "
                 f"level. On the table: {', '.join(s.name for s in self.remaining) or 'none'}. "
-                f"Placement {len(self.tower) + 1} of 5.\nCandidate placements:\n"
+                f"Layer {len(self.tower) + 1} of 5, placement {self.placements + 1} of 8."
+                "\nCandidate placements:\n"
                 + "\n".join(_line(text, state) for text, (state, _, _) in self._menu.items())
             )
         }
@@ -123,7 +124,7 @@ class StackingEnv(gym.Env[dict[str, Any], str]):
         self.episode = episode
         self.tower_model = Tower(episode.stones)
         self.tower, self.remaining = [], list(episode.stones)
-        self.score = self.decisions = self.invalid_in_a_row = 0
+        self.score = self.decisions = self.invalid_in_a_row = self.placements = 0
         self.rng = random.Random(episode.noise_seed)
         offered = self._candidates()
         return self._observe(), {"candidates": offered, "episode": episode}
@@ -157,16 +158,22 @@ class StackingEnv(gym.Env[dict[str, Any], str]):
             state: dict[str, Any] = {"action_type": "stack", "layer": layer}
             if found is not None:
                 state["stone"] = found[0]
-            events = PlacementEvents(layer, invalid=True)
+            events = PlacementEvents(layer, invalid=True, placements=self.placements)
             tag = "invalid"
             args: dict[str, Any] = {}
         else:
             self.invalid_in_a_row = 0
             state, item, offset = chosen
+            self.placements += 1
             fallen, tag = self._place(item, offset)
-            self.tower.append(item)
-            self.remaining.remove(item)
-            events = PlacementEvents(layer, fallen=fallen)
+            if tag == "fell":
+                self.tower_model.take_back(self.episode.stones.index(item))
+            else:
+                self.tower.append(item)
+                self.remaining.remove(item)
+            events = PlacementEvents(
+                layer, fallen=fallen, collapsed=tag == "collapse", placements=self.placements
+            )
             args = {"stone": item.name, "offset_mm": offset}
         gained = step_score(events)
         self.score += gained

@@ -200,6 +200,14 @@ class Tower:
                 moved = max(moved, shift)
         return Placement(tuple(fallen), moved, top)
 
+    def take_back(self, index: int) -> None:
+        """Return a fallen stone to its place off the tower, at rest."""
+        q, v = self._qpos[index], self._qvel[index]
+        self.data.qpos[q : q + 7] = (PARK_X + PARK_STEP * index, 0.3, 0.001, 1, 0, 0, 0)
+        self.data.qvel[v : v + 6] = 0.0
+        self.placed.remove(index)
+        mujoco.mj_forward(self.model, self.data)
+
     def tilt_deg(self, index: int) -> float:
         """How far the top of stone ``index`` is off level, as the side camera sees it."""
         q = self._qpos[index]

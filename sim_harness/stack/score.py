@@ -1,9 +1,11 @@
 """The task's score, placement by placement, and when an episode ends (the paper's
 Balanced Stacking rules: +i for a stone that stays on layer i, -2 for each stone that falls).
 
-An episode ends when all five stones stand (a success), when a placement makes any stone
-fall (the tower is not standing as built: the collapse ends it, as the paper's safety
-monitor does), or after ``MAX_INVALID`` outputs in a row that name no offered placement.
+A stone that falls alone (the tower under it stands) is taken back to the table and may be
+tried again. An episode ends when all five stones stand (a success), when a placement makes a
+stone of the tower fall (a collapse: the paper's safety monitor ends the episode), after
+``MAX_PLACEMENTS`` placements, or after ``MAX_INVALID`` outputs in a row that name no
+offered placement.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 STONES = 5
+MAX_PLACEMENTS = 8  # five stones and three falls
 MAX_INVALID = 3
 FALL_PENALTY = 2
 
@@ -22,6 +25,8 @@ class PlacementEvents:
     layer: int  # the layer the stone was placed on (1: the base)
     fallen: int = 0  # stones that fell, the placed one included
     invalid: bool = False  # not one of the offered placements: nothing was placed
+    collapsed: bool = False  # a stone of the tower under it fell too
+    placements: int = 1  # placements so far in the episode, this one included
 
 
 def step_score(events: PlacementEvents) -> int:
@@ -34,8 +39,9 @@ def step_score(events: PlacementEvents) -> int:
 
 def finished(events: PlacementEvents, invalid_in_a_row: int) -> bool:
     return (
-        bool(events.fallen)
-        or (not events.invalid and events.layer >= STONES)
+        events.collapsed
+        or succeeded(events)
+        or events.placements >= MAX_PLACEMENTS
         or invalid_in_a_row >= MAX_INVALID
     )
 

@@ -34,9 +34,14 @@ def test_none_and_physmem_run_and_record_scored_episodes(service: tuple[str, str
             trace = episode["trace"]
             assert len(trace) == episode["steps"]
             assert sum(step["step_score"] for step in trace) == episode["score"]
-            layers = [step["state"]["layer"] for step in trace]
-            assert layers == list(range(1, len(layers) + 1))
-            assert episode["success"] == (len(layers) == 5 and trace[-1]["fail_tag"] is None)
+            assert trace[0]["state"]["layer"] == 1
+            for before, after in zip(trace, trace[1:], strict=False):
+                # The tower grows by a stone that stayed up; a stone that fell alone is retried.
+                grew = before["fail_tag"] is None
+                assert after["state"]["layer"] == before["state"]["layer"] + grew
+            assert len(trace) <= 8
+            last = trace[-1]
+            assert episode["success"] == (last["state"]["layer"] == 5 and last["fail_tag"] is None)
     physmem = results["physmem"]
     assert physmem["context_reads_per_episode"] > 0
     space = Cell("seen", "physmem", 4, 7, url, key, task="stack").space + "-physmem"

@@ -28,8 +28,10 @@ def test_a_stone_that_stays_on_layer_i_scores_i_and_each_fallen_one_minus_two(
     assert step_score(events) == score
 
 
-def test_an_episode_ends_on_a_fall_on_five_stones_or_on_three_invalid_outputs() -> None:
-    assert finished(PlacementEvents(2, fallen=1), 0)
+def test_an_episode_ends_on_a_collapse_five_stones_eight_placements_or_three_invalid() -> None:
+    assert not finished(PlacementEvents(2, fallen=1), 0)  # it alone fell: try again
+    assert finished(PlacementEvents(3, fallen=3, collapsed=True), 0)
+    assert finished(PlacementEvents(3, fallen=1, placements=8), 0)
     assert finished(PlacementEvents(5), 0)
     assert succeeded(PlacementEvents(5))
     assert not succeeded(PlacementEvents(5, fallen=1))
@@ -57,7 +59,7 @@ def test_a_good_tower_scores_fifteen_and_succeeds() -> None:
     assert info["score"] == total == 1 + 2 + 3 + 4 + 5
 
 
-def test_a_fall_scores_minus_two_ends_the_episode_and_names_what_the_camera_saw() -> None:
+def test_a_stone_that_falls_alone_scores_minus_two_and_goes_back_to_the_table() -> None:
     episode = _episode("3M OVAL L", "3M SQR S", "BLK SQR M", "WHT HEX M", "WOOD HEX S")
     env = StackingEnv("seen")
     _, info = env.reset(options={"episode": episode})
@@ -66,10 +68,11 @@ def test_a_fall_scores_minus_two_ends_the_episode_and_names_what_the_camera_saw(
     assert len(info["candidates"]) == 4 * 3  # four stones left, three offsets each
     _, reward, terminated, truncated, info = env.step(action_text(episode.stones[1], 0))
     assert reward == -2
-    assert truncated
+    assert not truncated
     assert not terminated
     assert info["score"] == -1
     assert info["fail_tag"] == "fell"
+    assert len(info["candidates"]) == 4 * 3  # the fallen stone is offered again
     state = info["symbolic_state"]
     assert state["support_shape"] == "OVAL"
     assert state["support_top"] == "curved"
@@ -77,6 +80,19 @@ def test_a_fall_scores_minus_two_ends_the_episode_and_names_what_the_camera_saw(
         "3M", "SQR", "S", "C"
     )  # fmt: skip
     assert not {"com_shift", "top_tilt", "stone"} & set(state)  # the hidden physics
+
+
+def test_a_stone_that_brings_the_tower_down_ends_the_episode() -> None:
+    episode = _episode("PAINT SQR L", "PAINT SQR M", "WOOD SQR L", "WHT HEX M", "WOOD HEX S")
+    env = StackingEnv("seen")
+    env.reset(options={"episode": episode})
+    env.step(action_text(episode.stones[0], 0))
+    env.step(action_text(episode.stones[1], 15))
+    _, reward, terminated, truncated, info = env.step(action_text(episode.stones[2], 30))
+    assert info["fail_tag"] == "collapse"
+    assert reward <= -4  # the large box and the medium one under it, at least
+    assert truncated
+    assert not terminated
 
 
 def test_an_output_that_names_no_offered_placement_places_nothing() -> None:
