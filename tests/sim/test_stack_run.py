@@ -3,6 +3,7 @@ the bench command, and the prior planner's no-memory calibration band."""
 
 from __future__ import annotations
 
+import itertools
 import json
 from collections.abc import Iterator
 from pathlib import Path
@@ -35,7 +36,7 @@ def test_none_and_physmem_run_and_record_scored_episodes(service: tuple[str, str
             assert len(trace) == episode["steps"]
             assert sum(step["step_score"] for step in trace) == episode["score"]
             assert trace[0]["state"]["layer"] == 1
-            for before, after in zip(trace, trace[1:], strict=False):
+            for before, after in itertools.pairwise(trace):
                 # The tower grows by a stone that stayed up; a stone that fell alone is retried.
                 grew = before["fail_tag"] is None
                 assert after["state"]["layer"] == before["state"]["layer"] + grew
