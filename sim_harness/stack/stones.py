@@ -104,7 +104,7 @@ _HEIGHT = {
     "DMND_H": 28.0,
     "DMND_V": 110.0,
     "PENT": 32.0,
-    "OVAL": 56.0,
+    "OVAL": 54.0,
     "TREE": 18.0,
 }
 _TOP_AREA = {
@@ -212,7 +212,7 @@ def geoms_xml(item: Stone, key: str) -> list[tuple[str, str]]:
     elif item.shape == "OVAL":
         # Stable alone (its underside curves wider than its centre of mass is high), but a
         # stone on top lifts the centre of mass past that and the egg rolls over.
-        a, b, c = 42 * s / m, 32 * s / m, 28 * s / m
+        a, b, c = 42 * s / m, 34 * s / m, 27 * s / m
         found.append((f"{key}_g0", f'type="ellipsoid" size="{a} {b} {c}" pos="0 0 {c}"'))
     elif item.shape == "TREE":
         r = 9 * s / m
@@ -246,7 +246,7 @@ def _volume(item: Stone) -> float:
         "DMND_H": 130 * 30 * 28,
         "DMND_V": 0.5 * 24 * 18 * 110,
         "PENT": 2.378 * 34**2 * 32,
-        "OVAL": 4.19 * 42 * 32 * 28,
+        "OVAL": 4.19 * 42 * 34 * 27,
         "TREE": 3.14 * 81 * 150,
     }[item.shape]
     return base * s3
