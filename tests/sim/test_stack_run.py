@@ -82,3 +82,27 @@ def test_bench_writes_stack_results_per_seed_and_a_plot(
     ]  # fmt: skip
     assert "| unseen | No Memory | 1 |" in capsys.readouterr().out
     assert (tmp_path / "stack-learning.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_openai_planner_answers_from_the_listed_placements(tmp_path: Path) -> None:
+    from sim_harness.runner import episode_seed
+    from sim_harness.stack.env import make_episode
+    from sim_harness.stack.menu import action_text
+    from tests.chat_server import Answer, chat_server
+
+    base = action_text(make_episode(episode_seed(1, 0)).stones[0], 0)
+    out = tmp_path / "chat.json"
+    with chat_server() as chat:
+        chat.script(Answer(text=json.dumps({"action": base})))
+        code = main(
+            ["bench", "--task", "stack", "--episodes", "1", "--conditions", "physmem",
+             "--planner", "openai", "--openai-base-url", chat.base_url, "--openai-model", "m",
+             "--workers", "1", "--out", str(out), "--no-progress"]
+        )  # fmt: skip
+        prompts = chat.user_texts()
+    assert code == 0
+    result = json.loads(out.read_text())["results"][0]
+    assert result["planner"] == "openai"
+    assert "Stack all five balance stones" in prompts[0]
+    assert f"- {base}: " in prompts[0]  # the placements it may choose from
+    assert result["curve"][0]["steps"] >= 1
