@@ -67,11 +67,14 @@ def failure_kind(state: dict[str, Any], tag: str | None) -> str:
 
 
 def _line(text: str, state: dict[str, Any]) -> str:
+    """A candidate placement as the planner's prompt lists it."""
+    stone = f"{state['surface']} {state['shape']} {state['size']} {state['orientation']}"
+    if state["layer"] == 1:
+        return f"- {text}: {stone} as the base, on the mark"
     return (
-        f"- {text}: {state['surface']} {state['shape']} {state['size']} "
-        f"{state['orientation']} onto the {state['support_surface']} {state['support_shape']} "
-        f"(layer {state['layer']}), "
-        f"offset {state['offset_mm']} mm"
+        f"- {text}: {stone} onto the {state['support_surface']} {state['support_shape']} "
+        f"({state['support_top']} top, {state['support_top_area_cm2']} cm2; layer "
+        f"{state['layer']}), offset {state['offset_mm']} mm"
     )
 
 
