@@ -128,7 +128,7 @@ def _stack() -> Task:
             name="balanced-stacking",
             description=(
                 "Stack five balance stones into one stable tower: +i for a stone that stays "
-                "on layer i, -2 for every stone that falls (a fall ends the episode)."
+                "on layer i, -2 for every stone that falls; a fall of the tower ends the episode."
             ),
             actions=["stack"],
             key_properties=["surface", "shape", "size", "layer", "support_shape", "offset_mm"],
