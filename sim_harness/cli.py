@@ -27,6 +27,7 @@ from sim_harness.memory import CONDITIONS
 from sim_harness.parts.report import parts_table, write_parts_plots
 from sim_harness.report import merge, table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
+from sim_harness.stack.report import stack_table, write_stack_plots
 from sim_harness.tasks import TASKS, task_named
 
 
@@ -51,7 +52,7 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         help="comma-separated levels: brick easy, medium (default), hard; "
         "ball the ball: soccer (default), tennis, plastic; parts the tray: standard "
-        "(default), ood",
+        "(default), ood; stack the stones: seen (default), unseen",
     )
     bench.add_argument("--episodes", type=int, default=100)
     bench.add_argument(
@@ -217,6 +218,9 @@ def run_bench(args: argparse.Namespace) -> int:
     elif args.task == "parts":
         print(parts_table(results))
         written = write_parts_plots(results, plots, args.out.stem)
+    elif args.task == "stack":
+        print(stack_table(results))
+        written = write_stack_plots(results, plots, args.out.stem)
     else:
         print(table(results))
         written = write_plots(results, plots, args.out.stem)
