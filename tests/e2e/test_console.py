@@ -145,6 +145,8 @@ def _seed(url: str) -> Seeded:
         assert http.post(f"/v1/spaces/{SPACE}/hypotheses", json=hypothesis).status_code == 201
         for episode in range(1, 5):
             batch = [_experience(episode, step, step % 2 == 0) for step in range(3)]
+            if episode == 2:  # the second blocked insert is blamed on the first
+                batch[2]["caused_by"] = ["e2-0"]
             if episode == 4:  # a blocked insert that went in: against the first rule
                 batch.append(_experience(episode, 3, True, success=True))
                 frame = {"role": "before", "data": _png(), "media_type": "image/png"}
@@ -495,6 +497,11 @@ def test_evidence_of_a_rule_with_its_keyframes(page: Any, seeded: Seeded) -> Non
     sync_api.expect(evidence).to_contain_text("9 of 13 experience(s) read match")
     sync_api.expect(evidence).to_contain_text("8 support, 1 contradict")
     sync_api.expect(evidence.locator("td.against")).to_have_count(1)
+    # The consequence links the robot reported, both ways.
+    blamed = evidence.locator('tr:has(td.links:text("blamed on episode 2 step 0"))')
+    sync_api.expect(blamed).to_have_count(1)
+    sync_api.expect(blamed).to_contain_text("failure")
+    sync_api.expect(evidence.locator('td.links:text("led to episode 2 step 2")')).to_have_count(1)
     thumb = evidence.locator("img.thumb")
     sync_api.expect(thumb).to_have_count(1)
     page.wait_for_function(

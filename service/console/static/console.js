@@ -420,6 +420,7 @@ async function openEvidence(id, tier = "principles") {
   const rule = base.data;
   const counted = new Set(rule.evidence_ids);
   const found = [];
+  const seen = new Map();
   let scanned = 0;
   for (const type of rule.actions.length ? rule.actions : [null]) {
     let cursor = null;
@@ -427,6 +428,7 @@ async function openEvidence(id, tier = "principles") {
       const result = await api("GET", spacePath("/experiences") + query({ action_type: type, limit: 500, cursor }));
       if (!result.ok) return say(`Could not list experiences: ${errorText(result)}`);
       scanned += result.data.items.length;
+      for (const e of result.data.items) seen.set(e.id, e);
       found.push(...result.data.items.filter((e) => matches(rule, e)));
       cursor = result.data.next_cursor;
       if (!cursor) break;
@@ -443,6 +445,7 @@ async function openEvidence(id, tier = "principles") {
     el("td", { text: e.eventual_success ? "success" : "failure" }),
     el("td", { class: verdict(e) === "contradicts" ? "against" : "for", text: verdict(e) }),
     el("td", { text: counted.has(e.id) ? "yes" : "" }),
+    el("td", { class: "links", text: links(e, seen) }),
     el("td", { class: "frames" }, thumbnails(e))));
   const against = found.filter((e) => verdict(e) === "contradicts").length;
   detail(`Evidence for ${id}`,
@@ -450,8 +453,22 @@ async function openEvidence(id, tier = "principles") {
       `${found.length - against} ${rule.expect ? "support" : "match"}, ${against} contradict.` }),
     rows.length
       ? table(["Episode", "Step", "Action", "Outcome", "Eventual", "Verdict", "In its evidence",
-        "Keyframes"], rows)
+        "Consequence links", "Keyframes"], rows)
       : el("p", { text: "No stored experience matches this rule." }));
+}
+
+// What the robot reported of an experience's consequences: the steps its outcome was blamed
+// on, those it undid, and the later steps whose outcome is blamed on it.
+function links(experience, seen) {
+  const name = (id) => {
+    const other = seen.get(id);
+    return other ? `episode ${other.episode} step ${other.step ?? "?"}` : `experience ${id}`;
+  };
+  const parts = [];
+  for (const id of experience.caused_by || []) parts.push(`blamed on ${name(id)}`);
+  for (const id of experience.undoes || []) parts.push(`undoes ${name(id)}`);
+  for (const id of experience.consequences || []) parts.push(`led to ${name(id)}`);
+  return parts.join("; ");
 }
 
 function thumbnails(experience) {
