@@ -63,6 +63,8 @@ class EpisodeResult:
     probes: int = 0  # decisions that took a probe memory offered
     # After a drift: inserts whose outcome contradicted a principle the drift made stale.
     stale_contradictions: int = 0
+    # Of ``stale_served``, those still served as principles (not demoted to hypotheses).
+    stale_principles_served: int = 0
     score: float | None = None  # the episode's score, for tasks that have one
     # On request, for scored tasks, every step: the action, its state, its score and tag.
     trace: list[dict[str, Any]] | None = None
@@ -271,6 +273,11 @@ def _episode(
         failures=failures,
         probes=probes,
         stale_contradictions=contradictions,
+        stale_principles_served=sum(
+            1 for rule in served if rule.rule_id in snapshot and rule.tier == "principle"
+        )
+        if drifted
+        else 0,
         score=score,
         trace=trace,
     )
@@ -285,11 +292,20 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
     level = statistics.fmean(before) if before else 0.0
     after = results[drift_at:]
     window = 10
+
+    def unserved_after(reached: list[int]) -> tuple[int | None, int]:
+        """(episodes until none is served, None: one still was in the last ten; the episodes
+        to count contradictions over)."""
+        unserved: int | None = reached[-1] + 1 if reached else 0
+        if reached and reached[-1] >= len(after) - window:
+            unserved = None
+        return unserved, len(after) if unserved is None else unserved
+
     reached = [r.index - drift_at for r in after if r.stale_served]
-    unserved: int | None = reached[-1] + 1 if reached else 0
-    if reached and reached[-1] >= len(after) - window:
-        unserved = None
-    until = len(after) if unserved is None else unserved
+    unserved, until = unserved_after(reached)
+    as_principle, until_principle = unserved_after(
+        [r.index - drift_at for r in after if r.stale_principles_served]
+    )
     recovered = None
     for start in range(len(after) - window + 1):
         if statistics.fmean(r.success for r in after[start : start + window]) >= level - 0.1:
@@ -303,6 +319,12 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
         "episodes_until_stale_unserved": unserved,
         # What it took: the observations that contradicted a stale principle until then.
         "contradictions_until_stale_unserved": sum(r.stale_contradictions for r in after[:until]),
+        # The same, counting only what is still served as a principle: a demoted stale rule is
+        # served as a hypothesis under test until it is refuted.
+        "episodes_until_no_stale_principle": as_principle,
+        "contradictions_until_no_stale_principle": sum(
+            r.stale_contradictions for r in after[:until_principle]
+        ),
         "probe_share_before": round(
             sum(r.probes for r in results[:drift_at])
             / max(1, sum(r.steps for r in results[:drift_at])),
