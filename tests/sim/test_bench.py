@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from sim_harness.cli import main
 from sim_harness.local_service import local_service
 from sim_harness.memory import CONDITIONS
-from sim_harness.runner import Cell, run_cell
+from sim_harness.runner import Cell, EpisodeResult, _drift_report, run_cell
 from tests.chat_server import Answer, chat_server
 
 
@@ -66,6 +67,29 @@ def test_drift_is_reported_and_stale_principles_are_counted() -> None:
     assert drift["stale_principles_at_drift"] == 2
     assert drift["episodes_reached_by_a_stale_principle"] >= 6
     assert drift["episodes_until_stale_unserved"] is None
+    # Fixed rules are never demoted: they stay principles as long as they are served.
+    assert drift["episodes_until_no_stale_principle"] is None
+
+
+def _after_drift(index: int, served: int, as_principles: int, contradictions: int) -> Any:
+    return EpisodeResult(index, False, 10, None, 1, 0, 0.0, 0.0, True, served, {}, 0,
+                         contradictions, as_principles)  # fmt: skip
+
+
+def test_a_demoted_stale_rule_counts_until_it_stops_being_a_principle() -> None:
+    before = [EpisodeResult(i, True, 10, None, 1, 0, 0.0, 0.0, False, 0) for i in range(20)]
+    # Served as a principle for two episodes (3 contradictions), then as a hypothesis for four.
+    after = [
+        _after_drift(20, 1, 1, 2),
+        _after_drift(21, 1, 1, 1),
+        *(_after_drift(22 + i, 1, 0, 2) for i in range(4)),
+        *(_after_drift(26 + i, 0, 0, 0) for i in range(14)),
+    ]
+    drift = _drift_report([*before, *after], 20, 1)
+    assert drift["episodes_until_no_stale_principle"] == 2
+    assert drift["contradictions_until_no_stale_principle"] == 3
+    assert drift["episodes_until_stale_unserved"] == 6
+    assert drift["contradictions_until_stale_unserved"] == 11
 
 
 def test_the_openai_planner_through_a_chat_completions_server(tmp_path: Path) -> None:
