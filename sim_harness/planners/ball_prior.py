@@ -19,7 +19,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 from sim_harness.memory import Memory
-from sim_harness.planners.prior import Choice, PriorParams, memory_factor
+from sim_harness.planners.prior import Choice, PriorParams, memory_factor, reading_of
 
 DIRECT_AIMS = ("hole", "target")
 
@@ -47,13 +47,7 @@ class BallPriorParams:
 
     def reading(self) -> PriorParams:
         """How it weighs memory's votes (the brick planner's parameters of the same name)."""
-        return PriorParams(
-            grounding_noise=self.grounding_noise,
-            compliance=self.compliance,
-            strength=self.strength,
-            prefer_weight=self.prefer_weight,
-            testing_weight=self.testing_weight,
-        )
+        return reading_of(self)
 
 
 def _misread(state: Mapping[str, Any], noise: float, rng: random.Random) -> dict[str, Any]:

@@ -52,6 +52,15 @@ class PriorParams:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
+def reading_of(params: Any) -> PriorParams:
+    """How a task's prior planner weighs memory's votes: its parameters that share a name
+    with the brick planner's, the brick planner's defaults for the rest."""
+    names = {f.name for f in fields(PriorParams)}
+    return PriorParams(
+        **{f.name: getattr(params, f.name) for f in fields(params) if f.name in names}
+    )
+
+
 @dataclass(frozen=True)
 class Choice:
     text: str

@@ -23,7 +23,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 from sim_harness.memory import Memory
-from sim_harness.planners.prior import Choice, PriorParams, memory_factor
+from sim_harness.planners.prior import Choice, PriorParams, memory_factor, reading_of
 from sim_harness.stack.score import STONES
 from sim_harness.stack.stones import TOP, shape_key, top_area_cm2
 
@@ -54,14 +54,7 @@ class StackPriorParams:
 
     def reading(self) -> PriorParams:
         """How it weighs memory's votes (the brick planner's parameters of the same name)."""
-        return PriorParams(
-            grounding_noise=self.grounding_noise,
-            compliance=self.compliance,
-            strength=self.strength,
-            prefer_weight=self.prefer_weight,
-            testing_weight=self.testing_weight,
-            lookahead=self.lookahead,
-        )
+        return reading_of(self)
 
 
 def _misread(state: Mapping[str, Any], noise: float, rng: random.Random) -> dict[str, Any]:
