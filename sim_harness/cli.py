@@ -29,6 +29,7 @@ from sim_harness.report import merge, table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
 from sim_harness.stack.report import stack_table, write_stack_plots
 from sim_harness.tasks import TASKS, task_named
+from sim_harness.transfer import transfer_table, write_transfer_plot
 
 
 def _list(text: str, allowed: Sequence[str], what: str) -> list[str]:
@@ -100,23 +101,46 @@ def parser() -> argparse.ArgumentParser:
     report.add_argument("results", nargs="+", type=Path, help="results.json files of bench")
     report.add_argument("--out", type=Path, default=Path("summary.json"))
     report.set_defaults(handler=run_report)
+    transfer = commands.add_parser(
+        "transfer", help="the transfer table of the scored tasks' out-of-distribution runs"
+    )
+    transfer.add_argument("results", nargs="+", type=Path, help="results.json files of bench")
+    transfer.add_argument("--out", type=Path, default=Path("transfer.txt"))
+    transfer.set_defaults(handler=run_transfer)
     return top
 
 
-def run_report(args: argparse.Namespace) -> int:
+def _results(paths: Sequence[Path]) -> list[list[dict[str, Any]]]:
     runs = []
-    for path in args.results:
+    for path in paths:
         try:
             runs.append(json.loads(path.read_text())["results"])
         except (OSError, ValueError, KeyError) as error:
             raise SystemExit(f"physmem-sim: cannot read {path}: {error}") from error
-    merged = merge(runs)
+    return runs
+
+
+def run_report(args: argparse.Namespace) -> int:
+    merged = merge(_results(args.results))
     token_ratios(merged)
     print(table(merged))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"results": merged}, indent=1))
     for path in write_plots(merged, args.out.parent, args.out.stem):
         print(f"plot: {path}")
+    return 0
+
+
+def run_transfer(args: argparse.Namespace) -> int:
+    results = [r for run in _results(args.results) for r in run if "mean_score" in r]
+    if not results:
+        raise SystemExit("physmem-sim: transfer: no scored-task results in the files given")
+    text = transfer_table(results)
+    print(text)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text + "\n")
+    plot = write_transfer_plot(results, args.out.with_suffix(".png"))
+    print(f"table: {args.out}\nplot: {plot}")
     return 0
 
 

@@ -11,6 +11,10 @@ planner trusts it.
   act in, read once per distinct state within an episode.
 - ``principles``: a fixed set of prior principles, imported once and never tested.
 - ``oracle-rules``: the true laws of the task, imported the same way: the upper bound.
+- ``transfer`` and ``transfer-adapt``: the principles a PhysMem run learned on the task's
+  in-distribution level, imported into a space of the level under test; ``transfer`` serves them
+  as they came (prior knowledge, no adaptation), ``transfer-adapt`` runs the loop on them (prior
+  knowledge and test-time adaptation: they are tested, and new rules are drafted).
 """
 
 from __future__ import annotations
@@ -58,7 +62,11 @@ ABLATIONS: dict[str, dict[str, Any]] = {
 }
 # How each PhysMem condition's experiences carry their consequences (default: "reported").
 LINKS: dict[str, Links] = {"no-hindsight": "none", "inferred-hindsight": "inferred"}
+# Conditions that start from the principles of a run on another level (the transfer table).
+TRANSFER = ("transfer", "transfer-adapt")
 CONDITIONS = ("none", "direct", "token", "reflexion", *ABLATIONS, *FIXED_RULES)
+# Served as imported: nothing is drafted, tested or forgotten.
+FROZEN = {"episodic": False, "verification": False, "forgetting": False}
 WORDS_PER_TOKEN = 0.75
 
 
@@ -485,7 +493,8 @@ class Factory:
     def client(self, space: str) -> MemoryClient:
         return MemoryClient(self.server, self.key, space, timeout=60.0)
 
-    def make(self, condition: str) -> Memory:
+    def make(self, condition: str, prior: Transfer | None = None) -> Memory:
+        """The memory of ``condition``; the transfer conditions start from ``prior``."""
         from sim_harness.baselines import Direct, Reflexion, TokenMemory
 
         space = f"{self.prefix}-{condition}"
@@ -498,14 +507,18 @@ class Factory:
         if condition == "reflexion":
             return Reflexion(self.client(space))
         if condition in FIXED_RULES:
-            memory = PhysMem(
-                self.client(space),
-                condition,
-                {**self.config, "episodic": False, "verification": False, "forgetting": False},
-                learn=False,
-            )
+            memory = PhysMem(self.client(space), condition, {**self.config, **FROZEN}, learn=False)
             rules = json.loads(FIXED_RULES[condition].read_text())
             memory.client.import_rules(Transfer.model_validate({"principles": rules["principles"]}))
+            return memory
+        if condition in TRANSFER:
+            if prior is None:
+                raise ValueError(f"the {condition} condition needs the principles to start from")
+            adapt = condition == "transfer-adapt"
+            config = dict(self.config) if adapt else {**self.config, **FROZEN}
+            memory = PhysMem(self.client(space), condition, config, learn=adapt, card=self.card)
+            if prior.principles:
+                memory.client.import_rules(Transfer(principles=prior.principles))
             return memory
         if condition in ABLATIONS:
             config = {**self.config, **ABLATIONS[condition]}

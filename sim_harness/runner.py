@@ -11,13 +11,14 @@ import random
 import statistics
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import TYPE_CHECKING, Any, cast
 
+from physmem_client.models import Transfer
 from physmem_client.predicates import compile_predicate
 from physmem_client.prompt import compose
 
-from sim_harness.memory import Factory, Memory, Served, Step, tokens
+from sim_harness.memory import TRANSFER, Factory, Memory, Recorded, Served, Step, tokens
 from sim_harness.tasks import Environment, Task, task_named
 
 if TYPE_CHECKING:
@@ -127,12 +128,48 @@ def stale(rule: Served) -> bool:
     )
 
 
+def train_prior(cell: Cell, task: Task) -> tuple[Transfer, dict[str, Any]]:
+    """The prior knowledge of a transfer cell: a PhysMem run of as many episodes on the task's
+    in-distribution level, with the cell's seed (the same episodes as that level's ``physmem``
+    cell), in a space of its own; its principles at the end, and a summary of the run."""
+    source = replace(
+        cell, difficulty=task.default_level, condition="physmem", drift_at=None, trace=False
+    )
+    prefix = f"{cell.space}-{cell.condition}-prior"
+    memory = Factory(cell.server, cell.key, prefix, dict(cell.space_config), task.card).make(
+        "physmem"
+    )
+    planner = _planner(source, task)
+    env = task.make_env(source.difficulty, source.executor)
+    results: list[EpisodeResult] = []
+    try:
+        for index in range(source.episodes):
+            results.append(_episode(source, task, index, env, memory, planner, False, {})[0])
+        exported = cast(Recorded, memory).client.export()
+    finally:
+        memory.close()
+        env.close()
+    summary = {
+        "level": source.difficulty,
+        "episodes": len(results),
+        "success_rate": round(statistics.fmean(r.success for r in results), 4),
+        "principles": [rule.statement for rule in exported.principles],
+    }
+    if task.scored and results:
+        summary["mean_score"] = round(statistics.fmean(float(r.score or 0) for r in results), 3)
+    return Transfer(principles=exported.principles), summary
+
+
 def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> dict[str, Any]:
     task = task_named(cell.task)
     if cell.condition not in task.conditions:
         raise ValueError(f"the {task.name} task has no condition {cell.condition!r}")
+    prior: Transfer | None = None
+    prior_summary: dict[str, Any] | None = None
+    if cell.condition in TRANSFER:
+        prior, prior_summary = train_prior(cell, task)
     factory = Factory(cell.server, cell.key, cell.space, dict(cell.space_config), task.card)
-    memory: Memory = factory.make(cell.condition)
+    memory: Memory = factory.make(cell.condition, prior)
     planner = _planner(cell, task)
     env = task.make_env(cell.difficulty, cell.executor)
     results: list[EpisodeResult] = []
@@ -156,6 +193,8 @@ def run_cell(cell: Cell, progress: Callable[[int], None] = lambda _: None) -> di
     summary = _summary(cell, task, results, seconds)
     if cell.drift_at is not None and cell.drift_at < len(results):
         summary["drift"] = _drift_report(results, cell.drift_at, len(snapshot))
+    if prior_summary is not None:
+        summary["prior"] = prior_summary
     if learned:
         summary["learned"] = learned
     reads = getattr(memory, "context_reads", None)
