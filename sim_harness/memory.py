@@ -9,6 +9,8 @@ planner trusts it.
 - ``direct``, ``token``, ``reflexion``: the baselines, in :mod:`sim_harness.baselines`.
 - ``physmem`` and its ablations: the service's context for each state a decision's candidates
   act in, read once per distinct state within an episode.
+- ``physmem-50``, ``physmem-25``: PhysMem using only that share of the experience (a fixed
+  draw of steps; the rest never reach the service), the paper's utilisation levels.
 - ``principles``: a fixed set of prior principles, imported once and never tested.
 - ``oracle-rules``: the true laws of the task, imported the same way: the upper bound.
 - ``transfer`` and ``transfer-adapt``: the principles a PhysMem run learned on the task's
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import json
 import math
+import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -60,11 +63,16 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "no-hindsight": {},
     "inferred-hindsight": {},
 }
+# The experience utilisation levels (the paper's Figure 5): PhysMem recording only this share
+# of the steps (every step is still acted on and counted; the rest never reach the service).
+SHARES = {"physmem-25": 0.25, "physmem-50": 0.5}
 # How each PhysMem condition's experiences carry their consequences (default: "reported").
 LINKS: dict[str, Links] = {"no-hindsight": "none", "inferred-hindsight": "inferred"}
 # Conditions that start from the principles of a run on another level (the transfer table).
 TRANSFER = ("transfer", "transfer-adapt")
 CONDITIONS = ("none", "direct", "token", "reflexion", *ABLATIONS, *FIXED_RULES)
+# What the scored tasks run: no memory, PhysMem and its ablations, the shares, the transfers.
+SCORED_CONDITIONS = ("none", *ABLATIONS, *SHARES, *TRANSFER)
 # Served as imported: nothing is drafted, tested or forgotten.
 FROZEN = {"episodic": False, "verification": False, "forgetting": False}
 WORDS_PER_TOKEN = 0.75
@@ -240,6 +248,12 @@ def _experience(
     )
 
 
+def kept(client_id: str, share: float) -> bool:
+    """Whether a step is among the ``share`` of experience a memory uses: a fixed draw per
+    step, the same in every run, so a run that uses half its experience is repeatable."""
+    return share >= 1.0 or zlib.crc32(client_id.encode()) % 10_000 < share * 10_000
+
+
 class Recorded(Memory):
     """Conditions whose experiences are kept by the service, in a space of their own."""
 
@@ -249,18 +263,22 @@ class Recorded(Memory):
         config: Mapping[str, Any],
         links: Links = "reported",
         card: TaskCard = TASK,
+        share: float = 1.0,
     ) -> None:
         self.client = client
         self.links = links
+        self.share = share
         if links == "inferred":
             config = {**config, "hindsight": HINDSIGHT}
         client.create_space(client.space, card, dict(config))
         self.buffer: list[Experience] = []
         self.last_rho: float | None = None
         self._blame = Blame()
+        self._kept: set[str] = set()  # this episode's steps that are recorded
 
     def begin(self, episode: str) -> None:
         self._blame = Blame()
+        self._kept = set()
 
     def observe(self, step: Step) -> None:
         caused_by: list[str] = []
@@ -271,6 +289,11 @@ class Recorded(Memory):
             undoes = self._blame.undone(*facts, step.in_the_way_of)
         from_board = step.state.get("target_location") == "board"
         self._blame.note(step.client_id, step.action_type, step.color, step.success, from_board)
+        if not kept(step.client_id, self.share):
+            return
+        self._kept.add(step.client_id)
+        caused_by = [c for c in caused_by if c in self._kept]
+        undoes = [u for u in undoes if u in self._kept]
         self.buffer.append(_experience(step, caused_by, undoes))
 
     def record(self) -> list[Any]:
@@ -367,8 +390,9 @@ class PhysMem(Recorded):
         cycle_every: int = 1,
         links: Links = "reported",
         card: TaskCard = TASK,
+        share: float = 1.0,
     ) -> None:
-        super().__init__(client, config, links, card)
+        super().__init__(client, config, links, card, share)
         self.name = name
         self.learn = learn
         self.cycle_every = cycle_every
@@ -520,6 +544,10 @@ class Factory:
             if prior.principles:
                 memory.client.import_rules(Transfer(principles=prior.principles))
             return memory
+        if condition in SHARES:
+            return PhysMem(
+                self.client(space), condition, self.config, card=self.card, share=SHARES[condition]
+            )
         if condition in ABLATIONS:
             config = {**self.config, **ABLATIONS[condition]}
             links = LINKS.get(condition, "reported")

@@ -9,7 +9,23 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-LABELS = {"none": "No Memory", "physmem": "PhysMem (full)"}
+LABELS = {
+    "none": "No Memory",
+    "physmem": "PhysMem (full)",
+    "physmem-50": "PhysMem, 50% of experience",
+    "physmem-25": "PhysMem, 25% of experience",
+    "transfer": "Prior only",
+    "transfer-adapt": "Prior + adaptation",
+}
+# The paper's colours for experience utilisation (its Figure 5), and two more for the transfers.
+COLOURS = {
+    "none": "#8c8c8c",
+    "physmem-25": "#d4a017",
+    "physmem-50": "#55a868",
+    "physmem": "#4c72b0",
+    "transfer": "#dd8452",
+    "transfer-adapt": "#8172b2",
+}
 # (score, success) as the paper gives them for a level and condition; None where it gives none.
 Paper = Callable[[str, str], tuple[str, str | None]]
 
@@ -68,29 +84,23 @@ def write_scored_plots(
     paper_lines: Mapping[str, float],
 ) -> list[Path]:
     """Score and success against episode, the mean over seeds with a band of one standard
-    deviation, one line per level and condition; the paper's scores as dotted lines."""
+    deviation, one line per level and condition; the paper's scores as dotted lines. With
+    memory that learns, resonance against episode too (``{stem}-resonance.png``)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    levels = {name for name, _ in cells(results)}
     for (name, condition), group in cells(results).items():
-        label = f"{LABELS.get(condition, condition)}, {name}"
+        label = LABELS.get(condition, condition) + (f", {name}" if len(levels) > 1 else "")
         for axis, key in zip(axes, ("score", "success"), strict=True):
-            per_seed = curves(group, key)
-            length = min(len(c) for c in per_seed)
-            xs = list(range(1, length + 1))
-            means = [statistics.fmean(c[i] for c in per_seed) for i in range(length)]
-            band = [spread([c[i] for c in per_seed]) for i in range(length)]
-            (line,) = axis.plot(xs, means, label=label, linewidth=1.8)
-            axis.fill_between(
-                xs,
-                [m - s for m, s in zip(means, band, strict=True)],
-                [m + s for m, s in zip(means, band, strict=True)],
-                color=line.get_color(),
-                alpha=0.18,
-                linewidth=0,
+            _band(
+                axis,
+                curves(group, key),
+                label,
+                COLOURS.get(condition) if len(levels) == 1 else None,
             )
     for label, score in paper_lines.items():
         axes[0].axhline(score, color="#7f7f7f", linestyle=":", linewidth=1)
@@ -103,4 +113,45 @@ def write_scored_plots(
     path = folder / f"{stem}-learning.png"
     figure.savefig(path, dpi=110)
     plt.close(figure)
-    return [path]
+    written = [path]
+    learners = {
+        key: group
+        for key, group in cells(results).items()
+        if any(e.get("rho") is not None for r in group for e in r["curve"])
+    }
+    if learners:
+        figure, axis = plt.subplots(figsize=(6, 4))
+        for (name, condition), group in learners.items():
+            label = LABELS.get(condition, condition) + (f", {name}" if len(levels) > 1 else "")
+            colour = COLOURS.get(condition) if len(levels) == 1 else None
+            _band(axis, curves(group, "rho"), label, colour)
+        axis.set(
+            xlabel="episode",
+            ylabel="mean resonance rho",
+            title=f"{title}: resonance per episode",
+            ylim=(-0.05, 1.05),
+        )
+        axis.legend(fontsize=8)
+        figure.tight_layout()
+        path = folder / f"{stem}-resonance.png"
+        figure.savefig(path, dpi=110)
+        plt.close(figure)
+        written.append(path)
+    return written
+
+
+def _band(axis: Any, per_seed: Sequence[Sequence[float]], label: str, colour: str | None) -> None:
+    """The mean over seeds episode by episode, with a band of one standard deviation."""
+    length = min(len(c) for c in per_seed)
+    xs = list(range(1, length + 1))
+    means = [statistics.fmean(c[i] for c in per_seed) for i in range(length)]
+    band = [spread([c[i] for c in per_seed]) for i in range(length)]
+    (line,) = axis.plot(xs, means, label=label, linewidth=1.8, color=colour)
+    axis.fill_between(
+        xs,
+        [m - s for m, s in zip(means, band, strict=True)],
+        [m + s for m, s in zip(means, band, strict=True)],
+        color=line.get_color(),
+        alpha=0.18,
+        linewidth=0,
+    )

@@ -80,7 +80,7 @@ def _ball() -> Task:
         make_episode,
     )
     from sim_harness.ball.scene import BALLS
-    from sim_harness.memory import ABLATIONS, TRANSFER
+    from sim_harness.memory import SCORED_CONDITIONS
     from sim_harness.planners.ball_prior import BallPriorParams, BallPriorPlanner
 
     return Task(
@@ -98,7 +98,7 @@ def _ball() -> Task:
         action_menu=ACTION_MENU,
         levels=tuple(BALLS),
         default_level="soccer",
-        conditions=("none", *ABLATIONS, *TRANSFER),
+        conditions=SCORED_CONDITIONS,
         planners=("prior", "openai"),
         make_env=lambda level, executor: BallNavigationEnv(level),
         reset_options=lambda seed, level, drifted: {"episode": make_episode(seed, level)},
@@ -111,7 +111,7 @@ def _ball() -> Task:
 
 
 def _parts() -> Task:
-    from sim_harness.memory import ABLATIONS, TRANSFER
+    from sim_harness.memory import SCORED_CONDITIONS
     from sim_harness.parts.env import (
         ACTION_MENU,
         LEVELS,
@@ -137,7 +137,7 @@ def _parts() -> Task:
         action_menu=ACTION_MENU,
         levels=LEVELS,
         default_level="standard",
-        conditions=("none", *ABLATIONS, *TRANSFER),
+        conditions=SCORED_CONDITIONS,
         planners=("prior", "openai"),
         make_env=lambda level, executor: PartsOrganizationEnv(level),
         reset_options=lambda seed, level, drifted: {"episode": make_episode(seed, level)},
@@ -150,7 +150,7 @@ def _parts() -> Task:
 
 
 def _stack() -> Task:
-    from sim_harness.memory import ABLATIONS, TRANSFER
+    from sim_harness.memory import SCORED_CONDITIONS
     from sim_harness.planners.stack_prior import StackPriorParams, StackPriorPlanner
     from sim_harness.stack.env import (
         ACTION_MENU,
@@ -176,7 +176,7 @@ def _stack() -> Task:
         action_menu=ACTION_MENU,
         levels=tuple(STONE_SETS),
         default_level="seen",
-        conditions=("none", *ABLATIONS, *TRANSFER),
+        conditions=SCORED_CONDITIONS,
         planners=("prior", "openai"),
         make_env=lambda level, executor: StackingEnv(level),
         reset_options=lambda seed, level, drifted: {"episode": make_episode(seed, level)},

@@ -9,8 +9,9 @@ from typing import Any
 
 from sim_harness.scored import LABELS, scored_table, write_scored_plots
 
-# The paper's ball figures (its Figure 5): mean score without memory and with full memory.
-PAPER_SCORE = {"none": 0.7, "physmem": 14.7}
+# The paper's ball figures (its Figure 5): mean score without memory, with half of the
+# experience, and with all of it.
+PAPER_SCORE = {"none": 0.7, "physmem-50": 11.0, "physmem": 14.7}
 
 
 def _paper(ball: str, condition: str) -> tuple[str, str | None]:

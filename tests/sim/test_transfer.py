@@ -1,6 +1,6 @@
 """The transfer conditions: prior knowledge is what a PhysMem run on the in-distribution level
 learned, imported into the cell's own space; ``transfer`` serves it frozen, ``transfer-adapt``
-runs the loop on it. And the table that crosses them."""
+runs the loop on it. The table that crosses them; and PhysMem using a share of its experience."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import pytest
 from physmem_client import MemoryClient
 
 from sim_harness.local_service import local_service
+from sim_harness.memory import kept
 from sim_harness.runner import Cell, run_cell
 from sim_harness.transfer import transfer_table
 
@@ -88,3 +89,33 @@ def test_the_table_crosses_prior_and_adaptation_per_task_level() -> None:
     assert "4.0 ±1.4, 50% ±0% (2.9, 1/10)" in rows["transfer"]
     assert "(12.3, 9/10)" in rows["transfer-adapt"]
     assert "2 seeds (1, 3)" in lines[-1]
+
+
+def test_a_share_of_experience_records_about_that_share_of_the_steps(
+    service: tuple[str, str],
+) -> None:
+    url, key = service
+    cells = {c: Cell("soccer", c, 6, 2, url, key, task="ball") for c in ("physmem-25", "physmem")}
+    steps = {}
+    stored = {}
+    for condition, cell in cells.items():
+        result = run_cell(cell)
+        steps[condition] = sum(e["steps"] for e in result["curve"])
+        client = _space(url, key, cell)
+        try:
+            stored[condition] = client.experiences(limit=500)
+        finally:
+            client.close()
+    assert len(stored["physmem"]) == steps["physmem"]
+    share = len(stored["physmem-25"]) / steps["physmem-25"]
+    assert 0.05 < share < 0.5, share
+    # The draw is fixed per step: the recorded steps are exactly those ``kept`` names.
+    assert all(kept(e.client_id or "", 0.25) for e in stored["physmem-25"])
+
+
+def test_kept_draws_a_share_and_keeps_everything_at_one() -> None:
+    ids = [f"sim-physmem-25-{e}-{n}" for e in range(50) for n in range(8)]
+    assert all(kept(i, 1.0) for i in ids)
+    assert not any(kept(i, 0.0) for i in ids)
+    assert 0.2 < sum(kept(i, 0.25) for i in ids) / len(ids) < 0.3
+    assert [kept(i, 0.5) for i in ids] == [kept(i, 0.5) for i in ids]
