@@ -905,6 +905,9 @@ paths:
       tags:
       - hypotheses
       summary: List Rules
+      description: 'Rules in the order `sort` names, across pages: oldest first, or by confidence, support,
+
+        contradictions or last change, largest first. A cursor resumes the order it came from.'
       operationId: listHypotheses
       security:
       - HTTPBearer: []
@@ -956,6 +959,19 @@ paths:
           minimum: 1
           default: 100
           title: Limit
+      - name: sort
+        in: query
+        required: false
+        schema:
+          enum:
+          - created
+          - confidence
+          - support
+          - contradict
+          - updated
+          type: string
+          default: created
+          title: Sort
       responses:
         '200':
           description: Successful Response
@@ -1355,6 +1371,9 @@ paths:
       tags:
       - principles
       summary: List Rules
+      description: 'Rules in the order `sort` names, across pages: oldest first, or by confidence, support,
+
+        contradictions or last change, largest first. A cursor resumes the order it came from.'
       operationId: listPrinciples
       security:
       - HTTPBearer: []
@@ -1405,6 +1424,19 @@ paths:
           minimum: 1
           default: 100
           title: Limit
+      - name: sort
+        in: query
+        required: false
+        schema:
+          enum:
+          - created
+          - confidence
+          - support
+          - contradict
+          - updated
+          type: string
+          default: created
+          title: Sort
       responses:
         '200':
           description: Successful Response
@@ -3426,6 +3458,13 @@ components:
           type: string
           format: date-time
           title: Updated At
+        probe_due:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Probe Due
+          description: 'In listings: why the next context read this principle applies to would offer it
+            as a probe (a targeted test), or null'
       type: object
       required:
       - id

@@ -173,9 +173,15 @@ def consolidate(space: str) -> Call[ConsolidationReport]:
 
 
 def rules(
-    space: str, tier: str, status: str | None, action_type: str | None, cursor: str | None
+    space: str,
+    tier: str,
+    status: str | None,
+    action_type: str | None,
+    cursor: str | None,
+    sort: str | None = None,
 ) -> Call[Paged[Rule]]:
-    params = {k: v for k, v in {"status": status, "action_type": action_type}.items() if v}
+    wanted = {"status": status, "action_type": action_type, "sort": sort}
+    params = {k: v for k, v in wanted.items() if v}
     return Call("GET", f"{_space(space)}/{tier}", _page(Rule), params={**params, **_paging(cursor)})
 
 

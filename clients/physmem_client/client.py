@@ -162,10 +162,16 @@ class MemoryClient:
 
     # operators
     def rules(
-        self, tier: str = "principle", status: str | None = None, action_type: str | None = None
+        self,
+        tier: str = "principle",
+        status: str | None = None,
+        action_type: str | None = None,
+        sort: str | None = None,
     ) -> list[Rule]:
+        """Every rule of a tier; ``sort``: created (default), confidence, support, contradict
+        or updated (the last four largest first)."""
         return self._every(
-            lambda cursor: calls.rules(self.space, TIERS[tier], status, action_type, cursor)
+            lambda cursor: calls.rules(self.space, TIERS[tier], status, action_type, cursor, sort)
         )
 
     def rule(self, rule_id: str, tier: str = "principle") -> Rule:
@@ -282,10 +288,14 @@ class AsyncMemoryClient:
         return await self._every(lambda cursor: calls.experiences(self.space, cursor, **filters))
 
     async def rules(
-        self, tier: str = "principle", status: str | None = None, action_type: str | None = None
+        self,
+        tier: str = "principle",
+        status: str | None = None,
+        action_type: str | None = None,
+        sort: str | None = None,
     ) -> list[Rule]:
         return await self._every(
-            lambda cursor: calls.rules(self.space, TIERS[tier], status, action_type, cursor)
+            lambda cursor: calls.rules(self.space, TIERS[tier], status, action_type, cursor, sort)
         )
 
     async def delete_rule(self, rule: Rule) -> None:

@@ -171,6 +171,7 @@ class Rule(_Response):
     version: int
     created_at: datetime
     updated_at: datetime
+    probe_due: str | None = None  # why a targeted test of this principle is due, if one is
     etag: str | None = Field(default=None, exclude=True)
 
 

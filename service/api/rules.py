@@ -11,6 +11,7 @@ from service.schemas.common import Page
 from service.schemas.rule import RuleChangeRead, RuleCreate, RuleRead, RuleUpdate
 
 ActionFilter = Annotated[str | None, Query(max_length=100)]
+Sort = Literal["created", "confidence", "support", "contradict", "updated"]
 
 
 def tier_router(
@@ -32,9 +33,12 @@ def tier_router(
         action_type: ActionFilter = None,
         cursor: Cursor = None,
         limit: Limit = 100,
+        sort: Sort = "created",
     ) -> Page[RuleRead]:
+        """Rules in the order `sort` names, across pages: oldest first, or by confidence, support,
+        contradictions or last change, largest first. A cursor resumes the order it came from."""
         with work as db:
-            return rules.page(db, who, space, tier, status, action_type, cursor, limit)
+            return rules.page(db, who, space, tier, status, action_type, cursor, limit, sort)
 
     @router.post(
         "",
@@ -57,7 +61,7 @@ def tier_router(
         with work as db:
             rule = rules.get(db, who, space, tier, rule_id)
             response.headers["ETag"] = rules.etag(rule)
-            return rules.read(rule)
+            return rules.detail(db, rule)
 
     @router.patch("/{rule_id}", operation_id=f"update{noun}", responses=errors(403, 404, 409, 412))
     def update_rule(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Callable
 from dataclasses import replace
 from datetime import datetime
 from typing import Any
@@ -16,6 +17,7 @@ from service.errors import Conflict, Invalid, NotFound
 from service.loop.attribution import Record, seeded
 from service.loop.forgetting import importance_at
 from service.loop.gates import gates_of
+from service.loop.probes import probe_reason
 from service.loop.retrieval import confidence_tier, recent_resonance
 from service.loop.rules import Arm, RuleView, fingerprint, matcher_for, required_equalities
 from service.models import Rule, RuleChange, Space
@@ -28,7 +30,7 @@ from service.operations.common import (
     space_for,
 )
 from service.operations.spaces import check_if_match
-from service.repositories.rules import RuleHistoryRepository, RuleRepository
+from service.repositories.rules import RuleHistoryRepository, RuleRepository, sort_value
 from service.repositories.spaces import SpaceRepository
 from service.schemas.common import Page
 from service.schemas.rule import RuleChangeRead, RuleCreate, RuleRead, RuleUpdate
@@ -62,7 +64,7 @@ def current_importance(rule: Rule) -> float:
     )
 
 
-def read(rule: Rule) -> RuleRead:
+def read(rule: Rule, probe_due: str | None = None) -> RuleRead:
     total = rule.support + rule.contradict
     return RuleRead(
         id=rule.id,
@@ -90,6 +92,7 @@ def read(rule: Rule) -> RuleRead:
         version=rule.version,
         created_at=rule.created_at,
         updated_at=rule.updated_at,
+        probe_due=probe_due,
     )
 
 
@@ -161,7 +164,7 @@ def record_columns(record: Record) -> dict[str, Any]:
 
 
 def snapshot(rule: Rule) -> dict[str, Any]:
-    return read(rule).model_dump(mode="json")
+    return read(rule).model_dump(mode="json", exclude={"probe_due"})
 
 
 def etag(rule: Rule) -> str:
@@ -270,25 +273,73 @@ def page(
     action_type: str | None,
     cursor: str | None,
     limit: int,
+    sort: str = "created",
 ) -> Page[RuleRead]:
     space = space_for(session, principal, space_name, Permission.RULE_READ)
-    raw = decode_cursor(cursor)
-    after: tuple[datetime, str] | None = None
-    if raw is not None:
-        try:
-            after = (datetime.fromisoformat(raw[0]), str(raw[1]))
-        except (TypeError, ValueError, IndexError, KeyError):
-            raise Invalid("cursor: not a cursor this service issued") from None
-    rows = RuleRepository(session).page(space.id, tier, status, action_type, after, limit + 1)
+    after = _after(decode_cursor(cursor), sort)
+    rows = RuleRepository(session).page(space.id, tier, status, action_type, after, limit + 1, sort)
     more = len(rows) > limit
     rows = list(rows[:limit])
     last = rows[-1] if rows else None
+    due = _probe_due(space)
     return Page[RuleRead](
-        items=[read(r) for r in rows],
-        next_cursor=encode_cursor([last.created_at.isoformat(), last.id])
-        if more and last
-        else None,
+        items=[read(r, due(r)) for r in rows],
+        next_cursor=encode_cursor(_key(last, sort)) if more and last else None,
     )
+
+
+def _key(rule: Rule, sort: str) -> list[Any]:
+    """The cursor after ``rule`` in ``sort`` order: the order's value and the id (a listing in
+    creation order keeps the cursor shape it always had)."""
+    value = sort_value(rule, sort)
+    if isinstance(value, datetime):
+        value = value.isoformat()
+    return [value, rule.id] if sort == "created" else [sort, value, rule.id]
+
+
+def _after(raw: Any, sort: str) -> tuple[Any, str] | None:
+    """The (value, id) a cursor resumes after, checked against the order it is used with."""
+    if raw is None:
+        return None
+    try:
+        if sort == "created":
+            return datetime.fromisoformat(raw[0]), str(raw[1])
+        if len(raw) != 3 or raw[0] != sort:
+            raise Invalid(f"cursor: issued for another sort than {sort!r}")
+        value = raw[1]
+        if sort == "updated":
+            value = datetime.fromisoformat(value)
+        elif sort in ("support", "contradict"):
+            value = int(value)
+        elif isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(value)
+        return value, str(raw[2])
+    except (TypeError, ValueError, IndexError, KeyError):
+        raise Invalid("cursor: not a cursor this service issued") from None
+
+
+def detail(session: Session, rule: Rule) -> RuleRead:
+    """One rule as a listing shows it, with whether a probe of it is due."""
+    space = session.get(Space, rule.space_id)
+    return read(rule, None if space is None else _probe_due(space)(rule))
+
+
+def _probe_due(space: Space) -> Callable[[Rule], str | None]:
+    """Why each principle would be offered as a probe on its next matching read (DESIGN 3b),
+    by the same test the context read uses; None for rules the loop does not probe."""
+    config = config_of(space)
+    if not config.probes:
+        return lambda rule: None
+    clock, after = space.episodes_ended, config.probe_after_episodes
+
+    def due(rule: Rule) -> str | None:
+        if rule.tier != "principle" or rule.status != "active" or rule.pinned:
+            return None
+        if rule.expect is None or rule.arms:
+            return None
+        return probe_reason(rule.tried_episode, list(rule.recent), clock, after)
+
+    return due
 
 
 def _settle_decay(rule: Rule, clock: int) -> None:

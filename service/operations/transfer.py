@@ -99,7 +99,7 @@ def import_rules(
     _restore_history(session, space.id, body, renamed, principal.key_id, now)
     history: list[dict[str, Any]] = []
     for values in rows:
-        after = read(Rule(**values)).model_dump(mode="json")
+        after = read(Rule(**values)).model_dump(mode="json", exclude={"probe_due"})
         history.append(
             {
                 "space_id": space.id,

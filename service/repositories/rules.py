@@ -10,6 +10,21 @@ from sqlalchemy.orm import Session
 from service.models import ImportedChange, Rule, RuleChange
 
 SERVED = (("principle", "active"), ("hypothesis", "testing"))
+# How a rule listing can be ordered: "created" oldest first, the others largest first; ties
+# fall back on the id, so every order is total and a page's last row is a keyset cursor.
+SORTS = ("created", "confidence", "support", "contradict", "updated")
+_COLUMNS = {
+    "created": Rule.created_at,
+    "confidence": Rule.confidence,
+    "support": Rule.support,
+    "contradict": Rule.contradict,
+    "updated": Rule.updated_at,
+}
+
+
+def sort_value(rule: Rule, sort: str) -> Any:
+    """The value of ``rule`` a listing in ``sort`` order is keyed on."""
+    return getattr(rule, _COLUMNS[sort].key)
 
 
 class RuleRepository:
@@ -34,9 +49,12 @@ class RuleRepository:
         tier: str,
         status: str | None,
         action_type: str | None,
-        after: tuple[datetime, str] | None,
+        after: tuple[Any, str] | None,
         limit: int,
+        sort: str = "created",
     ) -> Sequence[Rule]:
+        """A page of a tier's rules in ``sort`` order, starting after the (value, id) key."""
+        column = _COLUMNS[sort]
         query = select(Rule).where(Rule.space_id == space_id)
         if tier == "hypothesis" and status == "promoted":
             # Promoted hypotheses live on as principles; list those that came that way.
@@ -45,9 +63,14 @@ class RuleRepository:
             query = query.where(Rule.tier == tier)
             if status is not None:
                 query = query.where(Rule.status == status)
-        if after is not None:
-            query = query.where(tuple_(Rule.created_at, Rule.id) > tuple_(*after))
-        query = query.order_by(Rule.created_at, Rule.id)
+        if sort == "created":
+            if after is not None:
+                query = query.where(tuple_(column, Rule.id) > tuple_(*after))
+            query = query.order_by(column, Rule.id)
+        else:
+            if after is not None:
+                query = query.where(tuple_(column, Rule.id) < tuple_(*after))
+            query = query.order_by(column.desc(), Rule.id.desc())
         if action_type is None:
             return self.session.scalars(query.limit(limit)).all()
         # Actions live in a JSON list; filter in Python, reading ahead in bounded chunks.

@@ -123,6 +123,11 @@ class RuleRead(BaseModel):
     version: int
     created_at: datetime
     updated_at: datetime
+    probe_due: str | None = Field(
+        default=None,
+        description="In listings: why the next context read this principle applies to would "
+        "offer it as a probe (a targeted test), or null",
+    )
 
 
 class RuleChangeRead(BaseModel):

@@ -102,3 +102,33 @@ def test_no_probes_when_switched_off_and_unknown_probe_targets(api: Api) -> None
     answer = api.post("/v1/spaces/lab/experiences", json=experience(0, probe_of="nope"))
     assert answer.status_code == 422
     assert "probe_of: no rule 'nope'" in answer.json()["detail"]
+
+
+def test_a_listing_says_which_principles_are_due_a_probe(api: Api) -> None:
+    api.space(probe_after_episodes=3)
+    rid = api.post("/v1/spaces/lab/principles", json=AVOID_LYING).json()["id"]
+    turned = {"key": "turned", "op": "eq", "value": True}
+    pinned = api.post(
+        "/v1/spaces/lab/principles", json={**AVOID_LYING, "when": turned, "pinned": True}
+    )
+    assert pinned.status_code == 201, pinned.text
+    pinned = pinned.json()
+    hypothesis = {**AVOID_LYING, "when": {"key": "tall", "op": "eq", "value": True}}
+    assert api.post("/v1/spaces/lab/hypotheses", json={**hypothesis, "confidence": None}).is_success
+
+    def due(plural: str) -> dict[str, Any]:
+        items = api.get(f"/v1/spaces/lab/{plural}").json()["items"]
+        return {rule["id"]: rule["probe_due"] for rule in items}
+
+    assert set(due("principles").values()) == {None}
+    _end_episodes(api, 0, 3)
+    assert due("principles") == {rid: "not tried for 3 episodes", pinned["id"]: None}
+    assert api.get(f"/v1/spaces/lab/principles/{rid}").json()["probe_due"] == (
+        "not tried for 3 episodes"
+    )
+    assert set(due("hypotheses").values()) == {None}  # probes test principles only
+    # The history of a rule does not carry it: it is the clock's view, not a change.
+    (created,) = api.get(f"/v1/spaces/lab/principles/{rid}/history").json()["items"]
+    assert "probe_due" not in created["after"]
+    assert api.patch("/v1/spaces/lab", json={"config": {"probes": False}}).is_success
+    assert set(due("principles").values()) == {None}

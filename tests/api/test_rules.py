@@ -190,6 +190,41 @@ def test_lists_filter_by_status_and_action_and_page(api: Api) -> None:
     assert api.get(BASE, params={"cursor": "xyz"}).status_code == 422
 
 
+def test_listings_sort_across_pages_and_cursors_keep_their_order(api: Api) -> None:
+    api.space()
+    made = []
+    for n, (confidence, support) in enumerate([(0.7, 3), (0.9, 1), (0.7, 8), (0.8, 5), (0.6, 2)]):
+        when = {"key": "layer", "op": "ge", "value": n}
+        body = {**RULE, "when": when, "confidence": confidence, "support": support}
+        made.append(api.post(BASE, json=body).json())
+
+    def listed(sort: str) -> list[str]:
+        seen: list[str] = []
+        cursor = None
+        while True:
+            params: dict[str, Any] = {"limit": 2, "sort": sort}
+            page = api.get(BASE, params={**params, **({"cursor": cursor} if cursor else {})})
+            assert page.status_code == 200, page.text
+            seen += [r["id"] for r in page.json()["items"]]
+            if (cursor := page.json()["next_cursor"]) is None:
+                return seen
+
+    def by(key: str) -> list[str]:
+        ordered = sorted(made, key=lambda r: (r[key], r["id"]), reverse=True)
+        return [r["id"] for r in ordered]
+
+    assert listed("created") == [r["id"] for r in made]
+    assert listed("confidence") == by("confidence")  # the two at 0.7 tie: the id decides
+    assert listed("support") == by("support")
+    api.patch(f"{BASE}/{made[2]['id']}", json={"importance": 0.3})
+    assert listed("updated")[0] == made[2]["id"]
+    first = api.get(BASE, params={"limit": 2, "sort": "support"}).json()
+    wrong = api.get(BASE, params={"sort": "confidence", "cursor": first["next_cursor"]})
+    assert wrong.status_code == 422
+    assert "another sort" in wrong.text
+    assert api.get(BASE, params={"sort": "importance"}).status_code == 422
+
+
 def test_patch_rejects_null_and_bad_fields(api: Api) -> None:
     api.space()
     pid = api.post(BASE, json=RULE).json()["id"]

@@ -95,7 +95,9 @@ def _seed(url: str) -> Seeded:
         base_url=url, headers={"Authorization": f"Bearer {ADMIN}"}, timeout=30
     ) as http:
         task = {"name": SPACE, "description": "brick insertion", "actions": ["insert", "pick"]}
-        assert http.post("/v1/spaces", json={"name": SPACE, "task": task}).status_code == 201
+        # Principles untried for 3 of the 4 episodes below are due a probe.
+        space = {"name": SPACE, "task": task, "config": {"probe_after_episodes": 3}}
+        assert http.post("/v1/spaces", json=space).status_code == 201
         keys = [
             http.post("/v1/keys", json={"role": role, "name": f"{role}-1"}).json()["key"]
             for role in ("operator", "robot", "planner")
@@ -405,6 +407,15 @@ def test_hypotheses_episodes_curves_and_keys(page: Any, seeded: Seeded) -> None:
     sync_api.expect(page.get_by_role("tab", name="Hypotheses")).to_be_focused()
     hypotheses = page.locator("#hypotheses-list")
     sync_api.expect(hypotheses).to_contain_text("Picking a brick twice in a row does not help.")
+    with seeded.http() as http:
+        listed = http.get(f"/v1/spaces/{SPACE}/principles", params={"status": "active"}).json()
+    due = [rule["statement"] for rule in listed["items"] if rule["probe_due"]]
+    assert due  # principles that predict an outcome, untried for 4 episodes (unless pinned)
+    probes = page.locator("#probes-list tbody tr")
+    sync_api.expect(probes).to_have_count(len(due))
+    for statement in due:
+        sync_api.expect(page.locator("#probes-list")).to_contain_text(statement)
+    sync_api.expect(probes.first).to_contain_text("not tried for 4 episodes")
     _shot(page, "hypotheses")
 
     page.get_by_role("tab", name="Episodes").click()
@@ -449,13 +460,21 @@ def test_principles_are_filtered_and_paged_by_the_service(page: Any, seeded: See
     sync_api.expect(page.locator("#status")).to_contain_text("on page 1")
     assert {rows.nth(i).get_attribute("data-rule") for i in range(5)} == first_page
 
+    # The service sorts across pages: page 2 goes on where page 1 stopped.
     page.get_by_label("Sort by").select_option("contradict")
     page.get_by_label("Sort by").select_option("confidence")
-    shown = [
-        float(t.rstrip("%"))
-        for t in page.locator("#principles-list .bar-wrap .num").all_inner_texts()
-    ]
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 1")
+    bars = page.locator("#principles-list .bar-wrap .num")
+    sync_api.expect(bars).to_have_count(5)
+    shown = [float(t.rstrip("%")) for t in bars.all_inner_texts()]
+    page.get_by_role("button", name="Next page").click()
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 2")
+    shown += [float(t.rstrip("%")) for t in bars.all_inner_texts()]
+    assert len(shown) == 7
     assert shown == sorted(shown, reverse=True)
+    # Importance sorts the page on screen (it decays with the clock, the service cannot).
+    page.get_by_label("Sort by").select_option("importance")
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 2")
 
 
 def test_spaces_session_and_labels(page: Any, seeded: Seeded) -> None:
@@ -511,7 +530,7 @@ def test_evidence_of_a_rule_with_its_keyframes(page: Any, seeded: Seeded) -> Non
     _shot(page, "evidence")
 
     page.get_by_role("tab", name="Hypotheses").click()
-    page.get_by_role("button", name="Evidence").click()
+    page.locator("#hypotheses-list").get_by_role("button", name="Evidence").click()
     sync_api.expect(page.locator("#hypothesis-detail")).to_contain_text("No stored experience")
 
 

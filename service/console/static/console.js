@@ -203,10 +203,15 @@ function show(view) {
 async function loadPrinciples(cursor, reset = false) {
   const p = state.principles;
   if (reset) p.cursors = [null];
+  // Only the latest request's answer is shown: a slower answer to an earlier filter or sort
+  // must not bring back its rows, nor its cursor for the next page.
+  const asked = (p.asked = (p.asked || 0) + 1);
+  const order = $("p-sort").value;
   const result = await api("GET", spacePath("/principles") + query({
     status: $("p-status").value, action_type: $("p-action").value.trim(),
-    limit: $("p-limit").value, cursor,
+    limit: $("p-limit").value, cursor, sort: SERVER_SORTS.has(order) ? order : "created",
   }));
+  if (asked !== p.asked) return;
   if (!result.ok) return say(`Could not list principles: ${errorText(result)}`);
   p.items = result.data.items;
   p.next = result.data.next_cursor;
@@ -216,8 +221,12 @@ async function loadPrinciples(cursor, reset = false) {
   say(`${p.items.length} principle(s) on page ${p.cursors.length}`);
 }
 
+// Orders the service keeps across pages; the others sort the page on screen.
+const SERVER_SORTS = new Set(["confidence", "support", "contradict", "updated", "created"]);
+
 function sorted(items) {
   const key = $("p-sort").value;
+  if (SERVER_SORTS.has(key)) return items;
   const copy = [...items];
   const text = key === "type" || key === "updated_at";
   copy.sort((a, b) => (text ? String(b[key]).localeCompare(String(a[key])) : b[key] - a[key]));
@@ -235,6 +244,7 @@ function renderPrinciples() {
     el("td", { class: "num", text: fixed(rule.importance) }),
     el("td", { text: rule.pinned ? `${rule.status}, pinned` : rule.status }),
     el("td", { text: rule.confidence_tier }),
+    el("td", { class: "probe", text: rule.probe_due || "" }),
     el("td", { class: "actions" },
       el("button", { type: "button", onclick: () => openEditor(rule.id), text: "Edit" }),
       el("button", { type: "button", onclick: () => change(rule.id, { pinned: !rule.pinned }),
@@ -250,7 +260,7 @@ function renderPrinciples() {
         text: "Delete" }))));
   $("principles-list").replaceChildren(rows.length
     ? table(["Type", "Statement", "Predicate", "Confidence", "Support / contra", "Importance",
-      "Status", "Tier", "Actions"], rows, "Principles of this space")
+      "Status", "Tier", "Probe due", "Actions"], rows, "Principles of this space")
     : el("p", { text: "No principles match." }));
 }
 
@@ -505,6 +515,32 @@ async function loadHypotheses(cursor) {
       "Provenance"], rows,
       "Hypotheses under test")
     : el("p", { text: "No hypotheses under test." }));
+  await loadProbes();
+}
+
+// Principles due a probe, from the first PROBE_SCAN active principles (most contradicted first:
+// a principle whose last observation went against it is the likeliest to be due).
+const PROBE_SCAN = 500;
+
+async function loadProbes() {
+  const result = await api("GET", spacePath("/principles") + query({
+    status: "active", sort: "contradict", limit: PROBE_SCAN,
+  }));
+  if (!result.ok) return say(`Could not list principles: ${errorText(result)}`);
+  const due = result.data.items.filter((rule) => rule.probe_due);
+  const rows = due.map((rule) => el("tr", {},
+    el("td", { text: rule.type }), el("td", { text: rule.statement }),
+    el("td", { text: ruleWhen(rule) }), el("td", { text: rule.probe_due }),
+    el("td", { class: "num for", text: rule.support }),
+    el("td", { class: "num against", text: rule.contradict }),
+    el("td", {}, el("button", { type: "button", onclick: () => openEvidence(rule.id),
+      text: "Evidence" }))));
+  const scanned = result.data.next_cursor
+    ? ` (of the ${result.data.items.length} most contradicted principles)` : "";
+  $("probes-list").replaceChildren(rows.length
+    ? table(["Type", "Statement", "Predicate", "Why", "For", "Against", "Provenance"], rows,
+      `Principles due a targeted test${scanned}`)
+    : el("p", { text: `No probe is due${scanned}.` }));
 }
 
 async function loadEpisodes(cursor) {
@@ -769,7 +805,10 @@ function wire() {
     event.preventDefault();
     loadPrinciples(null, true);
   });
-  $("p-sort").addEventListener("change", renderPrinciples);
+  $("p-sort").addEventListener("change", () => {
+    if (SERVER_SORTS.has($("p-sort").value)) loadPrinciples(null, true);
+    else renderPrinciples();
+  });
   $("p-first").addEventListener("click", () => loadPrinciples(null, true));
   $("p-prev").addEventListener("click", () => {
     state.principles.cursors.pop();
