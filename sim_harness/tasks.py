@@ -170,7 +170,19 @@ def _stack() -> Task:
                 "on layer i, -2 for every stone that falls; a fall of the tower ends the episode."
             ),
             actions=["stack"],
-            key_properties=["surface", "shape", "size", "layer", "support_shape", "offset_mm"],
+            # A stone slides on its own surface and the one under it; what it rests on is
+            # the support's top, and the lean it meets adds up from every stone below.
+            key_properties=[
+                "surface",
+                "shape",
+                "size",
+                "layer",
+                "offset_mm",
+                "support_surface",
+                "support_shape",
+                "support_top",
+                "tower_tilt_deg",
+            ],
         ),
         planner_task=PLANNER_TASK,
         action_menu=ACTION_MENU,

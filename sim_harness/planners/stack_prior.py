@@ -25,7 +25,7 @@ from typing import Any
 from sim_harness.memory import Memory
 from sim_harness.planners.prior import Choice, PriorParams, memory_factor, reading_of
 from sim_harness.stack.score import STONES
-from sim_harness.stack.stones import TOP, shape_key, top_area_cm2
+from sim_harness.stack.stones import TOP, lean_after_deg, shape_key, top_area_cm2
 
 CARRIES_NOTHING = ("curved", "ridge")
 
@@ -95,7 +95,7 @@ class StackPriorPlanner:
 
     def _then(self, state: Mapping[str, Any]) -> dict[str, Any] | None:
         """What a stone set on this one would act in, as far as it is known before that
-        stone is chosen (None: this is the last)."""
+        stone is chosen (None: this is the last); its lean is added by ``_leaning``."""
         layer = int(state.get("layer", STONES))
         if layer >= STONES or "shape" not in state:
             return None
@@ -110,6 +110,18 @@ class StackPriorPlanner:
             "support_top": TOP[shape_key(shape, orientation)],
             "support_top_area_cm2": top_area_cm2(shape, orientation, str(state["size"])),
         }
+
+    @staticmethod
+    def _leaning(then: Mapping[str, Any], state: Mapping[str, Any]) -> dict[str, Any]:
+        """``then`` with the lean the next stone would meet, judged from ``state`` (the
+        tower's lean as the planner reads it now, and this stone's top), so a rule that
+        speaks of the lean a stone meets (a slippery stone on a leaning top) also reaches
+        back to the stone that makes it lean. Added after the misreading: the planner reads
+        the lean once per decision, not once more per guess."""
+        lean = lean_after_deg(
+            float(state.get("tower_tilt_deg", 0)), str(state["shape"]), str(state["orientation"])
+        )
+        return {**then, "tower_tilt_deg": round(lean)}
 
     def choose(
         self,
@@ -142,7 +154,9 @@ class StackPriorPlanner:
                 used = [(v.tier, v.rule_id) for v in votes if v.rule_id and v.tier]
                 then = self._then(state)
                 if then is not None:
-                    ahead = memory.votes("stack", "", then, _misread(then, p.grounding_noise, rng))
+                    read = self._leaning(_misread(then, p.grounding_noise, rng), seen)
+                    then = self._leaning(then, state)
+                    ahead = memory.votes("stack", "", then, read)
                     weight *= memory_factor(ahead, self._reading, p.lookahead)
             weights.append(weight)
             applied.append(used)

@@ -126,6 +126,16 @@ def shape_key(cross_section: str, orientation: str) -> str:
     return f"{cross_section}_{orientation}" if cross_section == "DMND" else cross_section
 
 
+def lean_after_deg(tilt_deg: float, cross_section: str, orientation: str) -> float:
+    """How far off level the tower's top will be once a stone of this shape sits on a top
+    ``tilt_deg`` off level, as far as a camera can tell before it is placed: a stone laid on
+    a top keeps its lean, and a top that visibly slopes (the pentagon's) adds its slope in a
+    direction of its own, so the two combine as a vector whose length is, on average, about
+    the hypotenuse of the two. A flat-looking top's hidden slope is not in it."""
+    slope = PENT_TILT_DEG if TOP[shape_key(cross_section, orientation)] == "tilted" else 0.0
+    return math.hypot(tilt_deg, slope)
+
+
 def top_area_cm2(cross_section: str, orientation: str, size: str) -> float:
     """The area a stone above can rest on, as the wrist camera judges it."""
     return round(_TOP_AREA[shape_key(cross_section, orientation)] * SIZES[size] ** 2, 1)
