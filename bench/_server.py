@@ -4,17 +4,13 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 import tempfile
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import httpx
-from physmem_client.launcher import free_port
+from physmem_client.launcher import LocalService
 
 ADMIN = "pm_bench_admin_" + "0" * 20
 
@@ -28,47 +24,19 @@ def service(
         yield url, os.environ.get("PHYSMEM_KEY", ADMIN), None
         return
     with tempfile.TemporaryDirectory(prefix="pm-bench-") as tmp:
-        port = free_port()
-        database = database_url or f"sqlite:///{Path(tmp) / 'bench.db'}"
-        log = open(Path(tmp) / "server.log", "wb")  # noqa: SIM115
-        process = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "service",
-                "serve",
-                "--port",
-                str(port),
-                "--workers",
-                os.environ.get("PHYSMEM_BENCH_WORKERS", "1"),
-            ],
-            cwd=tmp,
-            stdout=log,
-            stderr=subprocess.STDOUT,
-            env={
-                **os.environ,
-                "PHYSMEM_DATABASE_URL": database,
-                "PHYSMEM_ADMIN_KEY": ADMIN,
-                "PHYSMEM_RATE_LIMIT_PER_SECOND": "0",
-                "PHYSMEM_LOG_LEVEL": "WARNING",
-                **(env or {}),
-            },
+        running = LocalService(
+            Path(tmp),
+            database_url or f"sqlite:///{Path(tmp) / 'bench.db'}",
+            ADMIN,
+            {"PHYSMEM_RATE_LIMIT_PER_SECOND": "0", **(env or {})},
+            workers=int(os.environ.get("PHYSMEM_BENCH_WORKERS", "1")),
         )
-        base = f"http://127.0.0.1:{port}"
         try:
-            for _ in range(300):
-                try:
-                    if httpx.get(base + "/readyz", timeout=1).status_code == 200:
-                        break
-                except httpx.HTTPError:
-                    time.sleep(0.1)
-            else:
-                raise RuntimeError((Path(tmp) / "server.log").read_text()[-2000:])
-            yield base, ADMIN, process.pid
+            running.start(timeout=30)
+            assert running.process is not None
+            yield running.url, ADMIN, running.process.pid
         finally:
-            process.terminate()
-            process.wait(10)
-            log.close()
+            running.stop()
 
 
 def percentile(values: list[float], q: float) -> float:
