@@ -62,8 +62,8 @@ def record_experiences(
         response.status_code = status.HTTP_200_OK
         response.headers[REPLAYED] = "true"
     surprises = sum(1 for r in recorded.results if r.surprise)
-    state.metrics.experiences.inc(recorded.created, space=space)
-    state.metrics.surprises.inc(surprises if recorded.created else 0, space=space)
+    state.metrics.experiences.labels(space).inc(recorded.created)
+    state.metrics.surprises.labels(space).inc(surprises if recorded.created else 0)
     return RecordBatchResult(items=recorded.results) if batch else recorded.results[0]
 
 

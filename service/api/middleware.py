@@ -127,8 +127,8 @@ class RequestMetrics:
             route: Any = scope.get("route")
             path = getattr(route, "path", None) or "unmatched"
             elapsed = time.perf_counter() - started
-            self.metrics.requests.inc(method=scope["method"], route=path, status=str(status[0]))
-            self.metrics.latency.observe(elapsed, route=path)
+            self.metrics.requests.labels(scope["method"], path, str(status[0])).inc()
+            self.metrics.latency.labels(path).observe(elapsed)
             event(
                 access_log,
                 "request",

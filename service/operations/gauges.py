@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Collection
 
+from prometheus_client.metrics_core import Metric
 from sqlalchemy.orm import Session
 
 from service.metrics import Labels, gauge
@@ -12,7 +13,7 @@ from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceRepository
 
 
-def gauges(session: Session, spaces: Collection[str] | None = None) -> list[str]:
+def gauges(session: Session, spaces: Collection[str] | None = None) -> list[Metric]:
     """The gauges of every space, or only of ``spaces`` (a key scoped to them)."""
     names = {
         i: n for i, n in SpaceRepository(session).names().items() if spaces is None or n in spaces
@@ -28,7 +29,7 @@ def gauges(session: Session, spaces: Collection[str] | None = None) -> list[str]
         if s in names
     ]
     return [
-        *gauge("physmem_spaces", "Spaces", [((), float(len(names)))]),
-        *gauge("physmem_experiences", "Experiences stored per space", experiences),
-        *gauge("physmem_rules", "Rules per space, tier and status", rules),
+        gauge("physmem_spaces", "Spaces", [((), float(len(names)))]),
+        gauge("physmem_experiences", "Experiences stored per space", experiences),
+        gauge("physmem_rules", "Rules per space, tier and status", rules),
     ]

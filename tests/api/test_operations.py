@@ -6,6 +6,7 @@ from pathlib import Path
 
 import yaml
 from fastapi.testclient import TestClient
+from prometheus_client.parser import text_string_to_metric_families
 
 from service.app import create_app
 from service.cli import render_openapi
@@ -43,6 +44,23 @@ def test_metrics_count_requests_experiences_and_rules(api: Api) -> None:
     assert 'physmem_experiences{space="lab"} 3' in text
     assert 'physmem_rules{space="lab",status="active",tier="principle"} 1' in text
     assert "physmem_http_request_duration_seconds_bucket" in text
+
+
+def test_metrics_parse_as_prometheus_text_with_exact_values(api: Api) -> None:
+    api.space()
+    api.post("/v1/spaces/lab/experiences", json={"experiences": [experience(i) for i in range(3)]})
+    families = {f.name: f for f in text_string_to_metric_families(api.get("/metrics").text)}
+    [recorded] = families["physmem_experiences_recorded"].samples
+    assert (recorded.name, recorded.labels, recorded.value) == (
+        "physmem_experiences_recorded_total",
+        {"space": "lab"},
+        3,
+    )
+    assert [s.value for s in families["physmem_spaces"].samples] == [1]
+    latency = families["physmem_http_request_duration_seconds"]
+    assert latency.type == "histogram"
+    assert {s.labels["le"] for s in latency.samples if "le" in s.labels} >= {"0.001", "+Inf"}
+    assert not any(name.endswith("_created") for name in families)
 
 
 def test_committed_openapi_matches_the_app(app_settings: Settings) -> None:
