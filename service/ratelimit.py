@@ -2,6 +2,15 @@
 spend ``rate`` tokens a second, in bursts of ``burst``.
 
 Buckets live in the process, so with several replicas a key's allowance is per replica.
+
+Written here rather than taken from `limits` (and `slowapi` on top of it) or `pyrate-limiter`:
+what the callers need is one call that spends a token or says how many seconds until the next
+one (the Retry-After the 429 carries), with a fractional rate, a burst, a cost per take and a
+bound on how many keys are remembered. `limits` counts requests in fixed or moving windows, so
+its answer to "when may I retry" is the window's reset, not the next token; slowapi adds
+per-route decorators where the limit here is per key and per failing address in one dependency;
+pyrate-limiter's buckets raise or block instead of answering with the wait. Each would be a
+dependency wrapped in as much code as the bucket itself, which is twenty lines.
 """
 
 from __future__ import annotations

@@ -3,6 +3,14 @@
 Retried: connection failures (the request never arrived), 429 and 503 always; read timeouts
 and other 5xx only for calls that are safe to repeat, which every experience write is, since
 it carries a client_id the service deduplicates.
+
+The two loops (MemoryClient._run and AsyncMemoryClient._run) stay written out rather than built
+on a library. httpx's own ``HTTPTransport(retries=...)`` repeats only failed connections, at
+once, and never a 429 or 503 nor after the Retry-After the service sends. `tenacity` could drive
+them, but the parts that are this client's (which failures are safe to repeat for which call,
+the wait the server asks for, bounded, and jitter otherwise, and whether the last answer is
+returned or raised) stay here as callbacks, and the client would carry a third dependency
+beside httpx and pydantic for a ten-line loop.
 """
 
 from __future__ import annotations
