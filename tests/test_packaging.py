@@ -11,6 +11,8 @@ import zipfile
 from pathlib import Path
 
 import yaml
+from packaging.requirements import Requirement
+from packaging.utils import canonicalize_name
 
 ROOT = Path(__file__).resolve().parents[1]
 # Offline: the installed setuptools (the dev extra pins one that reads pyproject.toml).
@@ -33,6 +35,7 @@ def _context(into: Path) -> Path:
         for line in (ROOT / ".dockerignore").read_text().splitlines()
         if line.strip() and not line.startswith("#")
     ]
+    into.mkdir(parents=True)
     for source in _copied((ROOT / "Dockerfile").read_text()):
         path = ROOT / source
         if path.is_dir():
@@ -118,6 +121,61 @@ def test_the_image_runs_as_a_user_and_binds_where_told() -> None:
     assert users[-1] not in ("root", "0")
     assert "PHYSMEM_HOST=0.0.0.0" in "\n".join(lines)
     assert not any(line.startswith("VOLUME") for line in lines)  # compose names its volumes
+
+
+def _image_requirements() -> list[Requirement]:
+    """What the image installs from the index: the service's dependencies and postgres extra,
+    the client's dependencies, and the build backend for the two local packages."""
+    service = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    client = tomllib.loads((ROOT / "clients" / "pyproject.toml").read_text())["project"]
+    declared = [
+        *service["project"]["dependencies"],
+        *service["project"]["optional-dependencies"]["postgres"],
+        *client["dependencies"],
+        *service["build-system"]["requires"],
+    ]
+    local = {canonicalize_name(service["project"]["name"]), canonicalize_name(client["name"])}
+    return [r for r in map(Requirement, declared) if canonicalize_name(r.name) not in local]
+
+
+def _locked() -> dict[str, tuple[str, list[str]]]:
+    """requirements.lock as {name: (version, hashes)}."""
+    text = (ROOT / "requirements.lock").read_text().replace("\\\n", " ")
+    pins: dict[str, tuple[str, list[str]]] = {}
+    for line in text.splitlines():
+        if line and not line.startswith((" ", "#")):
+            pin, *options = line.split()
+            name, version = pin.split("==")
+            hashes = [o.removeprefix("--hash=") for o in options if o.startswith("--hash=")]
+            pins[canonicalize_name(name)] = (version, hashes)
+    return pins
+
+
+def test_the_lock_pins_every_dependency_the_image_declares_within_its_bounds() -> None:
+    locked = _locked()
+    assert locked
+    for name, (_, hashes) in locked.items():
+        assert hashes, name
+        assert all(h.startswith("sha256:") for h in hashes), name
+    for requirement in _image_requirements():
+        name = canonicalize_name(requirement.name)
+        assert name in locked, (
+            f"{name} is declared but not in requirements.lock: bash scripts/lock.sh"
+        )
+        assert requirement.specifier.contains(locked[name][0], prereleases=True), (
+            f"requirements.lock has {name}=={locked[name][0]}, pyproject asks {requirement}"
+        )
+    assert "physmem-client" not in locked  # the repository's own clients/, never the index's
+
+
+def test_the_image_installs_the_lock_with_hashes_and_nothing_else_from_the_index() -> None:
+    dockerfile = (ROOT / "Dockerfile").read_text()
+    installs = [line for line in dockerfile.splitlines() if "pip install" in line]
+    assert any("--require-hashes -r requirements.lock" in line for line in installs)
+    assert "requirements.lock" in _copied(dockerfile)
+    others = [line for line in installs if "requirements.lock" not in line]
+    assert others
+    assert all("--no-deps" in line for line in others), others
 
 
 def test_ci_runs_the_readme_test_command() -> None:
