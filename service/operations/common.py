@@ -2,9 +2,12 @@ from __future__ import annotations
 
 import base64
 import binascii
+import copy
 import hashlib
 import json
+import threading
 import uuid
+from collections import OrderedDict
 from typing import Any
 
 from pydantic import BaseModel
@@ -63,8 +66,45 @@ def head_for(
     return head
 
 
+class _Configs:
+    """Validated space configs by space id, each for the space version it was read at.
+
+    Validating a config is most of what a cheap request costs, and a config changes only
+    through a PATCH, which bumps the space's version. An entry is used only when both the
+    version and the stored config itself match, so a PATCH rolled back after its config
+    was read here cannot leave its config behind under a version another PATCH reuses.
+    """
+
+    def __init__(self, spaces: int = 1024) -> None:
+        self._spaces = spaces
+        self._entries: OrderedDict[int, tuple[int, dict[str, Any], SpaceConfig]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def of(self, space: Space | SpaceHead) -> SpaceConfig:
+        with self._lock:
+            entry = self._entries.get(space.id)
+            if entry is not None and entry[0] == space.version:
+                raw = space.config
+                if entry[1] is raw or entry[1] == raw:
+                    self._entries.move_to_end(space.id)
+                    return entry[2]
+        config = SpaceConfig.model_validate(space.config)
+        kept = copy.deepcopy(space.config)  # the caller's dict may be changed in place later
+        with self._lock:
+            self._entries[space.id] = (space.version, kept, config)
+            self._entries.move_to_end(space.id)
+            while len(self._entries) > self._spaces:
+                self._entries.popitem(last=False)
+        return config
+
+
+_configs = _Configs()
+
+
 def config_of(space: Space | SpaceHead) -> SpaceConfig:
-    return SpaceConfig.model_validate(space.config)
+    """The space's config, validated once per version of the space (shared: do not change
+    it; it is frozen)."""
+    return _configs.of(space)
 
 
 def encode_cursor(value: Any) -> str:

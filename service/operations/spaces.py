@@ -6,7 +6,13 @@ from sqlalchemy.orm import Session
 from service.auth import Permission, Principal
 from service.errors import Conflict, Forbidden, Invalid, PreconditionFailed
 from service.models import Space
-from service.operations.common import encode_cursor, require, space_for, str_cursor
+from service.operations.common import (
+    config_of,
+    encode_cursor,
+    require,
+    space_for,
+    str_cursor,
+)
 from service.reflection.endpoints import EndpointPolicy
 from service.repositories.spaces import SpaceRepository
 from service.schemas.common import Page
@@ -17,7 +23,7 @@ def read(space: Space) -> SpaceRead:
     return SpaceRead(
         name=space.name,
         task=TaskCard.model_validate(space.task),
-        config=SpaceConfig.model_validate(space.config),
+        config=config_of(space),
         episodes_ended=space.episodes_ended,
         pending_surprises=space.pending_surprises,
         version=space.version,

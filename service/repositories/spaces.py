@@ -23,6 +23,8 @@ class SpaceHead:
     episodes_ended: int
     # The newest experience a consolidation cycle has judged.
     consolidated_through: int = 0
+    # Bumped by every PATCH of the space (its config among them).
+    version: int = 1
 
 
 _HEAD = select(
@@ -32,6 +34,7 @@ _HEAD = select(
     Space.rules_revision,
     Space.episodes_ended,
     Space.consolidated_through,
+    Space.version,
 )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Literal, Self
 
-from pydantic import BaseModel, Field, HttpUrl, model_validator
+from pydantic import BaseModel, ConfigDict, Field, HttpUrl, model_validator
 
 from service.schemas.common import SpaceName, Strict
 
@@ -62,6 +62,9 @@ class Hindsight(Strict):
 
 class SpaceConfig(Strict):
     """Hyperparameters (the paper's Appendix A), mechanism switches and backends."""
+
+    # Frozen: one validated config is shared by every request of a space version.
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
     n_max: int = Field(default=3000, ge=10)
     folded_ttl_episodes: int = Field(default=100, ge=1)

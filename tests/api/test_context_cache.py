@@ -7,6 +7,7 @@ import json
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 from typing import Any
 
 from fastapi.testclient import TestClient
@@ -14,6 +15,7 @@ from sqlalchemy import event
 
 from service.app import create_app
 from service.db.session import Committed
+from service.operations.common import config_of
 from service.operations.context import INLINE_CANDIDATES
 from service.operations.served import VITALS_EPISODES, SpaceHeads
 from service.repositories.spaces import SpaceHead
@@ -186,3 +188,46 @@ def test_a_space_made_after_a_deleted_one_serves_its_own_rules(migrated: Setting
         api.space()  # may be given the deleted space's id
         principle(api, "Rule of the second lab.", when={"key": "slot", "op": "eq", "value": 3})
         assert served(api) == ["Rule of the second lab."]
+
+
+def test_a_config_patch_reaches_the_next_read_of_every_replica(migrated: Settings) -> None:
+    """A config is validated once per version of its space; a PATCH is the next version."""
+    with (
+        replica(migrated, space_cache_seconds=600) as (writer, _),
+        replica(migrated, space_cache_seconds=0) as (reader, _),
+    ):
+        writer.space(probe_after_episodes=1)
+        for n in range(3):
+            when = {"key": "slot", "op": "lt", "value": 9 + n}
+            principle(writer, f"Rule {n}.", when=when, confidence=0.9 - n / 10)
+        for n in range(2):
+            writer.post(f"/v1/spaces/lab/episodes/{n}/end", json={"success": True})
+
+        def due(api: Api) -> set[str | None]:
+            items = api.get("/v1/spaces/lab/principles").json()["items"]
+            return {rule["probe_due"] for rule in items}
+
+        for api in (writer, reader):
+            assert len(served(api)) == 3
+            assert due(api) == {"not tried for 2 episodes"}
+        config = {"principles_in_prompt": 1, "probes": False}
+        assert writer.patch("/v1/spaces/lab", json={"config": config}).status_code == 200
+        for api in (writer, reader):
+            assert served(api) == ["Rule 0."]
+            assert due(api) == {None}
+        assert reader.patch("/v1/spaces/lab", json={"config": {"probes": True}}).is_success
+        for api in (writer, reader):
+            assert due(api) == {"not tried for 2 episodes"}
+            assert api.get("/v1/spaces/lab").json()["config"]["probes"] is True
+
+
+def test_a_config_is_taken_from_its_row_even_under_a_version_seen_before() -> None:
+    # A PATCH that rolled back may have left its config here under the version the next
+    # PATCH commits with.
+    first = SpaceHead(
+        id=10**9, name="lab", config={"n_max": 50}, rules_revision=0, episodes_ended=0, version=2
+    )
+    second = replace(first, config={"n_max": 60})
+    assert config_of(first).n_max == 50
+    assert config_of(second).n_max == 60
+    assert config_of(replace(first, version=3)).n_max == 50
