@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import sparse
 from sklearn.feature_extraction.text import HashingVectorizer
 
 DIMENSIONS = 2**12
@@ -119,13 +120,31 @@ def embed_states(states: Sequence[Mapping[str, Any]]) -> NDArray[np.float32]:
 
 
 def embed_texts(texts: Sequence[str]) -> NDArray[np.float32]:
-    matrix = _vectorizer("text").transform(list(texts))
-    return np.asarray(matrix.toarray(), dtype=np.float32)
+    return np.asarray(text_vectors(texts).toarray(), dtype=np.float32)
+
+
+def text_vectors(texts: Sequence[str]) -> sparse.csr_matrix:
+    """One L2-normalised row per text, kept sparse (a statement has a few dozen terms)."""
+    matrix = _vectorizer("text").transform(list(texts)).astype(np.float32)
+    return sparse.csr_matrix(matrix)
+
+
+def similarity_to(query: str, vectors: sparse.csr_matrix) -> NDArray[np.float32]:
+    """Cosine similarity of ``query`` to each row of ``vectors`` (from ``text_vectors``)."""
+    if vectors.shape[0] == 0:
+        return np.zeros(0, dtype=np.float32)
+    return _dot(vectors, text_vectors([query]))
+
+
+def _dot(vectors: sparse.csr_matrix, query: sparse.csr_matrix) -> NDArray[np.float32]:
+    dense = np.asarray(query.toarray()[0], dtype=np.float32)
+    return np.asarray(vectors @ dense, dtype=np.float32)
 
 
 def similarity(query: str, texts: Sequence[str]) -> NDArray[np.float32]:
-    """Cosine similarity of ``query`` to each text (vectors are L2-normalised, non-negative)."""
+    """Cosine similarity of ``query`` to each text (vectors are L2-normalised, non-negative).
+    Rows are independent: this is ``similarity_to(query, text_vectors(texts))``."""
     if not texts:
         return np.zeros(0, dtype=np.float32)
-    vectors = embed_texts([query, *texts])
-    return np.asarray(vectors[1:] @ vectors[0], dtype=np.float32)
+    vectors = text_vectors([query, *texts])
+    return _dot(vectors[1:], vectors[0])

@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
-from service.embedding import embedder_for
+from service.embedding import Embedder, embedder_for
 from service.errors import Invalid
 from service.loop.forgetting import importance_at
 from service.loop.retrieval import (
@@ -27,7 +27,7 @@ from service.loop.retrieval import (
 from service.loop.rules import RuleView, expectation
 from service.operations.common import allowed, config_of, head_for
 from service.operations.probes import Candidate, ProbeDesk
-from service.operations.served import ServedCache, ServedRuleData, SpaceHeads
+from service.operations.served import ServedCache, ServedRuleData, Snapshot, SpaceHeads
 from service.repositories.spaces import SpaceHead
 from service.schemas.common import MAX_STATE_DEPTH
 from service.schemas.context import ContextRead, Probe, ServedRule
@@ -76,13 +76,33 @@ def _served(rule: ServedRuleData, rule_score: float, importance: float) -> Serve
     )
 
 
+# The similarity of a query to each of some rules' statements.
+Relate = Callable[[str, Sequence[ServedRuleData]], NDArray[np.float32]]
+
+
+def _relate(snapshot: Snapshot, embedder: Embedder) -> Relate:
+    """The hashing embedder scores the query against the snapshot's statement vectors (made
+    once per revision of the rules, the query once per read); a sentence model keeps its
+    own cache of statement vectors."""
+    if embedder.name != "hashing":
+        return lambda q, rules: embedder.similarity(q, [r.statement for r in rules])
+    scores: dict[str, NDArray[np.float32]] = {}
+
+    def relate(q: str, rules: Sequence[ServedRuleData]) -> NDArray[np.float32]:
+        if q not in scores:
+            scores[q] = snapshot.similarity(q)
+        return scores[q][[snapshot.rows[r.id] for r in rules]]
+
+    return relate
+
+
 def _rank(
     rules: Sequence[ServedRuleData],
     q: str | None,
     k: int,
     resonance: bool,
     importance: Callable[[ServedRuleData], float],
-    similarity: Callable[[str, Sequence[str]], NDArray[np.float32]],
+    similarity: Relate,
 ) -> list[ServedRule]:
     """Score every candidate, then build answers for the top k only."""
     if k <= 0 or not rules:
@@ -90,7 +110,7 @@ def _rank(
     relevance = [1.0] * len(rules)
     if q:
         # An unrelated statement keeps a floor: it already passed the symbolic filter.
-        relevance = [0.25 + 0.75 * float(s) for s in similarity(q, [r.statement for r in rules])]
+        relevance = [0.25 + 0.75 * float(s) for s in similarity(q, rules)]
     scored = [
         (score(rel, r.confidence, importance(r), r.recent if resonance else ()), r)
         for r, rel in zip(rules, relevance, strict=True)
@@ -127,8 +147,9 @@ def build(
     space = head_for(session, principal, space_name, Permission.CONTEXT_READ)
     heads.keep(space, ticket)
     state = parse_state(question.state)
-    candidates = cache.get(session, space).candidates(question.action_type, state)
-    return _answer(space, config_of(space), candidates, question, state, cache.probes)
+    snapshot = cache.get(session, space)
+    candidates = snapshot.candidates(question.action_type, state)
+    return _answer(space, config_of(space), snapshot, candidates, question, state, cache.probes)
 
 
 def from_memory(
@@ -152,7 +173,7 @@ def from_memory(
     candidates = snapshot.candidates(question.action_type, state)
     if len(candidates) > INLINE_CANDIDATES:
         return None
-    return _answer(space, config, candidates, question, state, cache.probes)
+    return _answer(space, config, snapshot, candidates, question, state, cache.probes)
 
 
 def _speaks_of(rule: ServedRuleData, action_type: str | None) -> str:
@@ -206,6 +227,7 @@ def _probe_candidates(
 def _answer(
     space: SpaceHead,
     config: SpaceConfig,
+    snapshot: Snapshot,
     candidates: Sequence[ServedRuleData],
     question: Question,
     state: Mapping[str, Any] | None,
@@ -229,7 +251,7 @@ def _answer(
             return rule.importance
         return importance_at(rule.importance, rule.reinforced_episode, clock, gamma, rule.pinned)
 
-    relate = embedder_for(config.embedder).similarity
+    relate = _relate(snapshot, embedder_for(config.embedder))
     top = _rank(
         principles,
         q,

@@ -17,9 +17,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+from scipy import sparse
 from sqlalchemy.orm import Session
 
 from service.db.session import Committed
+from service.embedding import hashing
 from service.loop.gates import GateIndex, gates_of
 from service.loop.rules import RuleView, index_key
 from service.models import Rule, Space
@@ -54,6 +58,23 @@ class ServedRuleData:
 Slot = tuple[str, Any]
 
 
+class StatementVectors:
+    """The rules' statements as the hashing embedder's vectors: made by the first read that
+    ranks by a query, then kept for as long as the rules' revision stands."""
+
+    def __init__(self, statements: Sequence[str]) -> None:
+        self._statements = tuple(statements)
+        self._vectors: sparse.csr_matrix | None = None
+        self._lock = threading.Lock()
+
+    def vectors(self) -> sparse.csr_matrix:
+        # Under the lock: a read waits for the vectors rather than make them again.
+        with self._lock:
+            if self._vectors is None:
+                self._vectors = hashing.text_vectors(self._statements)
+            return self._vectors
+
+
 @dataclass(frozen=True)
 class Snapshot:
     rules: tuple[ServedRuleData, ...]
@@ -65,6 +86,13 @@ class Snapshot:
     keyed: dict[str | None, dict[tuple[str, Slot], tuple[ServedRuleData, ...]]]
     clock: int  # the space's episode clock when the rules' importance was read
     gated: dict[str | None, GateIndex]
+    statements: StatementVectors  # row i is rules[i]
+    rows: dict[str, int]  # a rule's row in ``rules`` and ``statements``
+
+    def similarity(self, query: str) -> NDArray[np.float32]:
+        """``hashing.similarity(query, [r.statement for r in self.rules])``, without
+        vectorising the statements again."""
+        return hashing.similarity_to(query, self.statements.vectors())
 
     def candidates(
         self, action: str | None, state: Mapping[str, Any] | None
@@ -116,10 +144,13 @@ def _data(rule: Rule) -> ServedRuleData:
 
 
 def build(rules: Sequence[Rule], clock: int = 0) -> Snapshot:
-    return _indexed(tuple(_data(r) for r in rules), clock)
+    data = tuple(_data(r) for r in rules)
+    return _indexed(data, clock, StatementVectors([r.statement for r in data]))
 
 
-def _indexed(data: tuple[ServedRuleData, ...], clock: int) -> Snapshot:
+def _indexed(
+    data: tuple[ServedRuleData, ...], clock: int, statements: StatementVectors
+) -> Snapshot:
     loose: dict[str | None, list[ServedRuleData]] = {}
     keyed: dict[str | None, dict[tuple[str, Slot], list[ServedRuleData]]] = {}
     for rule in data:
@@ -136,6 +167,8 @@ def _indexed(data: tuple[ServedRuleData, ...], clock: int) -> Snapshot:
         {a: {k: tuple(v) for k, v in groups.items()} for a, groups in keyed.items()},
         clock,
         {k: GateIndex(gates_of(r.when) for r in v) for k, v in loose.items()},
+        statements,
+        {r.id: i for i, r in enumerate(data)},
     )
 
 
@@ -148,7 +181,8 @@ def _revived(snapshot: Snapshot, vitals: Mapping[str, tuple[float, int]], clock:
             return rule
         return replace(rule, importance=importance, reinforced_episode=episode)
 
-    return _indexed(tuple(current(rule) for rule in snapshot.rules), clock)
+    # Same rules, same order, same statements: the vectors carry over.
+    return _indexed(tuple(current(rule) for rule in snapshot.rules), clock, snapshot.statements)
 
 
 # Reinforcement (an outcome every active rule anticipated) stops a principle's decay for the

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
+from service.embedding import hashing
+from service.loop.retrieval import score
 from tests.conftest import Api
 
 
@@ -147,3 +149,35 @@ def test_rules_that_contradict_each_other_are_not_served_side_by_side(api: Api) 
     assert served({"weight": "heavy", "layer": 2}) == ["PREFER"]
     assert served({"weight": "heavy", "layer": 3}) == ["AVOID"]
     assert served({"weight": "light", "layer": 1}) == ["PREFER"]
+
+
+def test_query_scores_are_the_hashing_similarity_of_the_statements(api: Api) -> None:
+    """Statement vectors are kept per revision of the rules; the scores are what embedding
+    the statements afresh for each read gives."""
+    api.space(principles_in_prompt=20)
+    statements = [
+        "Tall towers of stones topple over.",
+        "Rough friction surfaces grip the ball.",
+        "Do not insert a brick into a blocked slot.",
+        "Insert the blue brick after the green one.",
+        "A ball on a rough surface rolls slowly.",
+        "Reorient a lying brick before inserting it.",
+    ]
+    for n, statement in enumerate(statements):
+        principle(api, statement, 0.9 - n / 50, when={"key": f"k{n}", "op": "exists"})
+
+    def check(q: str) -> None:
+        served = context(api, q=q, action_type="insert")["principles"]
+        assert len(served) == len(statements)
+        similarity = hashing.similarity(q, [p["statement"] for p in served])
+        for rule, sim in zip(served, similarity, strict=True):
+            expected = score(0.25 + 0.75 * float(sim), rule["confidence"], rule["importance"], ())
+            assert rule["score"] == round(expected, 6)
+        assert served == sorted(served, key=lambda p: (-p["score"], p["id"]))
+
+    for q in ("ball friction on rough surface", "insert the blue brick", "ball friction"):
+        check(q)
+        check(q)  # from the kept vectors
+    statements.append("Rough balls grip on friction surfaces.")
+    principle(api, statements[-1], 0.5, when={"key": "k", "op": "exists"})  # a new revision
+    check("ball friction on rough surface")
