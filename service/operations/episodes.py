@@ -6,7 +6,7 @@ from sqlalchemy.orm import Session
 
 from service.auth import Permission, Principal
 from service.db.base import utcnow
-from service.loop.forgetting import DecayInput, Stored, collect, importance_at, retirements
+from service.loop.forgetting import DecayInput, importance_at, retirements
 from service.models import Episode, Space
 from service.operations import keyframes
 from service.operations.common import config_of, space_for
@@ -86,15 +86,26 @@ def _decay(
     return decayed, len(retiring)
 
 
+# Experiences deleted per statement (and whose keyframe references are read per statement).
+COLLECT_BATCH = 500
+
+
 def collect_episodic(session: Session, space: Space, number: int, n_max: int, ttl: int) -> int:
+    """Over ``n_max``, what ``loop.forgetting.collect`` picks, chosen in SQL: every folded
+    experience older than the TTL, then while still over, the oldest by priority (folded,
+    failures, successes). Only the ids of those that go are read."""
     experiences = ExperienceRepository(session)
     total, _ = experiences.counts(space.id)
     if total <= n_max:
         return 0
-    candidates = [
-        Stored(c.id, c.folded, c.success, c.recorded_episode)
-        for c in experiences.collection_candidates(space.id)
-    ]
-    doomed = collect(candidates, n_max, ttl, number)
-    keyframes.release(session, space.id, experiences.observations(doomed))
-    return experiences.delete_ids(doomed)
+    recorded_before = number - ttl  # older than the TTL: number - recorded_episode > ttl
+    doomed = experiences.expired_folded(space.id, recorded_before)
+    excess = total - len(doomed) - n_max
+    if excess > 0:
+        doomed += experiences.first_to_collect(space.id, recorded_before, excess)
+    collected = 0
+    for start in range(0, len(doomed), COLLECT_BATCH):
+        batch = doomed[start : start + COLLECT_BATCH]
+        keyframes.release(session, space.id, experiences.observations(batch))
+        collected += experiences.delete_ids(batch)
+    return collected

@@ -40,14 +40,6 @@ class CycleRow:
 _CYCLE_COLUMNS = tuple(getattr(Experience, name) for name in CycleRow.__slots__)
 
 
-@dataclass(frozen=True, slots=True)
-class CollectionCandidate:
-    id: int
-    folded: bool
-    success: bool
-    recorded_episode: int
-
-
 class ExperienceRepository:
     def __init__(self, session: Session) -> None:
         self.session = session
@@ -174,13 +166,40 @@ class ExperienceRepository:
         )
         return [(int(space), int(count)) for space, count in rows]
 
-    def collection_candidates(self, space_id: int) -> list[CollectionCandidate]:
-        rows = self.session.execute(
-            select(
-                Experience.id, Experience.folded, Experience.success, Experience.recorded_episode
-            ).where(Experience.space_id == space_id)
+    def expired_folded(self, space_id: int, recorded_before: int) -> list[int]:
+        """Folded experiences recorded before episode ``recorded_before``, oldest first."""
+        return list(
+            self.session.scalars(
+                select(Experience.id)
+                .where(
+                    Experience.space_id == space_id,
+                    Experience.folded.is_(True),
+                    Experience.recorded_episode < recorded_before,
+                )
+                .order_by(Experience.id)
+            )
         )
-        return [CollectionCandidate(*row) for row in rows]
+
+    def first_to_collect(self, space_id: int, recorded_before: int, limit: int) -> list[int]:
+        """Of the experiences ``expired_folded`` leaves, the ``limit`` that go first: folded,
+        then failures, then successes, oldest first within each."""
+        priority = case(
+            (Experience.folded.is_(True), 0), (Experience.success.is_(False), 1), else_=2
+        )
+        return list(
+            self.session.scalars(
+                select(Experience.id)
+                .where(
+                    Experience.space_id == space_id,
+                    or_(
+                        Experience.folded.is_(False),
+                        Experience.recorded_episode >= recorded_before,
+                    ),
+                )
+                .order_by(priority, Experience.id)
+                .limit(limit)
+            )
+        )
 
     def observations(self, ids: Collection[int]) -> list[dict[str, Any]]:
         chunk = sorted(ids)

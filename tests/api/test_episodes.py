@@ -2,6 +2,17 @@
 
 from __future__ import annotations
 
+import random
+
+import pytest
+from sqlalchemy import select, update
+
+from service.db.engine import build_engine
+from service.db.session import Database
+from service.loop.forgetting import Stored, collect
+from service.models import Experience, Space
+from service.operations import episodes
+from service.settings import Settings
 from tests.conftest import Api, experience
 
 
@@ -84,3 +95,37 @@ def test_consolidation_due_by_interval(api: Api) -> None:
     assert end(api, "2")["consolidation_due"] is True
     api.post("/v1/spaces/lab/consolidate")
     assert end(api, "3")["consolidation_due"] is False
+
+
+@pytest.mark.parametrize("n_max", [150, 120, 90, 40, 10])
+def test_collection_picks_what_the_loop_would(
+    api: Api, app_settings: Settings, monkeypatch: pytest.MonkeyPatch, n_max: int
+) -> None:
+    """The service chooses in SQL what ``loop.forgetting.collect`` chooses over every row:
+    expired folded experiences, then folded, failures, successes, oldest first."""
+    monkeypatch.setattr(episodes, "COLLECT_BATCH", 7)
+    api.space(n_max=1000, folded_ttl_episodes=3)
+    rng = random.Random(n_max)
+    for episode in range(8):
+        batch = [experience(n, episode=str(episode), success=rng.random() < 0.5) for n in range(20)]
+        assert api.post("/v1/spaces/lab/experiences", json={"experiences": batch}).is_success
+        end(api, str(episode))
+    database = Database(build_engine(app_settings))
+    with database.unit_of_work() as session:
+        space_id = session.scalar(select(Space.id).where(Space.name == "lab"))
+        ids = list(session.scalars(select(Experience.id).where(Experience.space_id == space_id)))
+        folded = rng.sample(ids, 60)
+        session.execute(update(Experience).where(Experience.id.in_(folded)).values(folded=True))
+        rows = session.execute(
+            select(
+                Experience.id, Experience.folded, Experience.success, Experience.recorded_episode
+            ).where(Experience.space_id == space_id)
+        )
+        stored = [Stored(*row) for row in rows]
+    expected = collect(stored, n_max, ttl_episodes=3, episode=9)
+    assert api.patch("/v1/spaces/lab", json={"config": {"n_max": n_max}}).is_success
+    assert end(api, "last")["collected"] == len(expected)
+    with database.unit_of_work(write=False) as session:
+        left = set(session.scalars(select(Experience.id).where(Experience.space_id == space_id)))
+    database.dispose()
+    assert left == {s.id for s in stored} - set(expected)
