@@ -80,7 +80,11 @@ def transfer_table(results: Sequence[dict[str, Any]]) -> str:
     "score ±spread, success ±spread (paper score, paper successes of 10)"."""
     columns = _columns(results)
     seeds = sorted({int(r["seed"]) for r in results})
-    head = " | ".join(f"{task}, {level}" for task, level in columns)
+
+    def counted(task: str, level: str) -> int:
+        return len({r["seed"] for r in results if r["task"] == task and r["difficulty"] == level})
+
+    head = " | ".join(f"{task}, {level} ({counted(task, level)} seeds)" for task, level in columns)
     lines = [
         f"| prior | adapt | condition | {head} |",
         "| --- | --- | --- |" + " --- |" * len(columns),
@@ -91,8 +95,9 @@ def transfer_table(results: Sequence[dict[str, Any]]) -> str:
         lines.append(f"| {mark[prior]} | {mark[adapt]} | {condition} | {cells} |")
     lines.append("")
     lines.append(
-        f"Mean episode score and success over {len(seeds)} seeds ({', '.join(map(str, seeds))}), "
-        "± one standard deviation across seeds; the paper's Table 2 in brackets."
+        "Mean episode score and success over the seeds of each column (seeds "
+        f"{', '.join(map(str, seeds))}), ± one standard deviation across seeds; the paper's "
+        "Table 2 (10 trials a cell) in brackets."
     )
     return "\n".join(lines)
 

@@ -112,11 +112,14 @@ def _rank(
         # An unrelated statement keeps a floor: it already passed the symbolic filter.
         relevance = [0.25 + 0.75 * float(s) for s in similarity(q, rules)]
     scored = [
-        (score(rel, r.confidence, importance(r), r.recent if resonance else ()), r)
-        for r, rel in zip(rules, relevance, strict=True)
+        (score(rel, r.confidence, importance(r), r.recent if resonance else ()), n, r)
+        for n, (r, rel) in enumerate(zip(rules, relevance, strict=True))
     ]
-    top = heapq.nsmallest(k, scored, key=lambda pair: (-pair[0], pair[1].id))
-    return [_served(rule, rule_score, importance(rule)) for rule_score, rule in top]
+    # Equal scores keep the served order (the order rules were stored in), not their ids:
+    # ids are random, and a tie broken by them would make the same history serve different
+    # rules from one run to the next.
+    top = heapq.nsmallest(k, scored, key=lambda item: (-item[0], item[1]))
+    return [_served(rule, rule_score, importance(rule)) for rule_score, _, rule in top]
 
 
 # A context answered on the event loop must stay cheap: with more candidate rules than this,
@@ -192,18 +195,23 @@ def _without_conflicts(
         if outcome is not None:
             predicted.setdefault(action, {}).setdefault(outcome, []).append(rule)
     dropped: set[str] = set()
+    order = {rule.id: n for n, rule in enumerate(rules)}
     for outcomes in predicted.values():
         if len(outcomes) < 2:
             continue
-        strongest = max((r for side in outcomes.values() for r in side), key=_strength)
+        # Equal evidence: the rule stored first stays (not the larger of two random ids).
+        strongest = max(
+            (r for side in outcomes.values() for r in side),
+            key=lambda r: (*_strength(r), -order[r.id]),
+        )
         for outcome, side in outcomes.items():
             if outcome != expectation(strongest.view, _speaks_of(strongest, action_type), state):
                 dropped.update(r.id for r in side)
     return [rule for rule in rules if rule.id not in dropped]
 
 
-def _strength(rule: ServedRuleData) -> tuple[bool, int, float, str]:
-    return (rule.tier == "principle", rule.support - rule.contradict, rule.confidence, rule.id)
+def _strength(rule: ServedRuleData) -> tuple[bool, int, float]:
+    return (rule.tier == "principle", rule.support - rule.contradict, rule.confidence)
 
 
 def _probe_candidates(

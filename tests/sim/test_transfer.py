@@ -80,7 +80,9 @@ def test_the_table_crosses_prior_and_adaptation_per_task_level() -> None:
         for seed in (1, 3)
     ]
     lines = transfer_table(results).splitlines()
-    assert lines[0] == "| prior | adapt | condition | ball, tennis | stack, unseen |"
+    assert lines[0] == (
+        "| prior | adapt | condition | ball, tennis (2 seeds) | stack, unseen (2 seeds) |"
+    )
     rows = {line.split(" | ")[2]: line for line in lines[2:6]}
     assert list(rows) == ["none", "physmem", "transfer", "transfer-adapt"]
     assert rows["transfer"].startswith("| yes | no |")
@@ -88,7 +90,7 @@ def test_the_table_crosses_prior_and_adaptation_per_task_level() -> None:
     # Scores 2 + seed over seeds 1 and 3: mean 4, spread 1.4; the paper's figures beside.
     assert "4.0 ±1.4, 50% ±0% (2.9, 1/10)" in rows["transfer"]
     assert "(12.3, 9/10)" in rows["transfer-adapt"]
-    assert "2 seeds (1, 3)" in lines[-1]
+    assert "(seeds 1, 3)" in lines[-1]
 
 
 def test_a_share_of_experience_records_about_that_share_of_the_steps(
