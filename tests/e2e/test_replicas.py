@@ -161,11 +161,13 @@ def test_a_restart_resumes_the_scheduler(database_url: str, tmp_path: Path) -> N
         stats: dict[str, object] = {}
         while time.monotonic() < deadline:
             stats = httpx.get(server.url + "/v1/spaces/lab/stats", headers=HEADERS).json()
-            if stats["reports"]:
+            # A cycle whose drafting fails keeps the surprises for the next one: wait for
+            # them to be consolidated, not for the first report.
+            if stats["reports"] and stats["pending_surprises"] == 0:
                 break
             time.sleep(0.2)
         assert stats["reports"], "the pending surprises were never consolidated"
-        assert stats["pending_surprises"] == 0
+        assert stats["pending_surprises"] == 0, stats["reports"][-1]
     finally:
         server.stop()
 

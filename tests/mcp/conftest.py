@@ -50,7 +50,11 @@ class Lab:
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """One service for these tests (it takes seconds to start); each test has its own space."""
     workdir = tmp_path_factory.mktemp("mcp-service")
-    server = Server(f"sqlite:///{workdir / 'mcp.db'}", workdir, ADMIN).start()
+    # No background cycles: a cycle between two tool calls would judge the rules a scenario
+    # reads next (a contradicting probe can demote its principle), at a moment set by the load.
+    server = Server(
+        f"sqlite:///{workdir / 'mcp.db'}", workdir, ADMIN, {"PHYSMEM_SCHEDULER": "false"}
+    ).start()
     try:
         with MemoryClient(server.url, ADMIN, retry=FAST) as admin:
             admin.create_space("other", TaskCard(name="other"))
