@@ -23,7 +23,7 @@ from queue import Empty
 from typing import Any
 
 from sim_harness.ball.report import ball_table, write_ball_plots
-from sim_harness.memory import CONDITIONS
+from sim_harness.memory import CONDITIONS, SCORED_CONDITIONS
 from sim_harness.parts.report import parts_table, write_parts_plots
 from sim_harness.report import merge, table, token_ratios, write_plots
 from sim_harness.runner import Cell, run_cell
@@ -59,8 +59,11 @@ def parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--conditions",
         default=None,
-        help="comma-separated (brick default none,direct,physmem; ball none,physmem): "
-        + ", ".join(CONDITIONS),
+        help="comma-separated (brick default none,direct,physmem; ball, parts, stack "
+        "none,physmem): "
+        + ", ".join(CONDITIONS)
+        + "; ball, parts and stack also "
+        + ", ".join(c for c in SCORED_CONDITIONS if c not in CONDITIONS),
     )
     bench.add_argument("--planner", default="prior", choices=["prior", "oracle", "openai"])
     bench.add_argument("--executor", default="symbolic", choices=["symbolic", "mujoco"])
