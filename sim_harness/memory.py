@@ -542,7 +542,7 @@ class Factory:
             config = dict(self.config) if adapt else {**self.config, **FROZEN}
             memory = PhysMem(self.client(space), condition, config, learn=adapt, card=self.card)
             if prior.principles:
-                memory.client.import_rules(Transfer(principles=prior.principles))
+                memory.client.import_rules(prior)
             return memory
         if condition in SHARES:
             return PhysMem(

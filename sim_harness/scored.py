@@ -94,14 +94,8 @@ def write_scored_plots(
     figure, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     levels = {name for name, _ in cells(results)}
     for (name, condition), group in cells(results).items():
-        label = LABELS.get(condition, condition) + (f", {name}" if len(levels) > 1 else "")
         for axis, key in zip(axes, ("score", "success"), strict=True):
-            _band(
-                axis,
-                curves(group, key),
-                label,
-                COLOURS.get(condition) if len(levels) == 1 else None,
-            )
+            _band(axis, curves(group, key), *_look(name, condition, len(levels)))
     for label, score in paper_lines.items():
         axes[0].axhline(score, color="#7f7f7f", linestyle=":", linewidth=1)
         axes[0].annotate(f"paper, {label}", (1, score), fontsize=7, va="bottom")
@@ -122,9 +116,7 @@ def write_scored_plots(
     if learners:
         figure, axis = plt.subplots(figsize=(6, 4))
         for (name, condition), group in learners.items():
-            label = LABELS.get(condition, condition) + (f", {name}" if len(levels) > 1 else "")
-            colour = COLOURS.get(condition) if len(levels) == 1 else None
-            _band(axis, curves(group, "rho"), label, colour)
+            _band(axis, curves(group, "rho"), *_look(name, condition, len(levels)))
         axis.set(
             xlabel="episode",
             ylabel="mean resonance rho",
@@ -138,6 +130,13 @@ def write_scored_plots(
         plt.close(figure)
         written.append(path)
     return written
+
+
+def _look(level: str, condition: str, levels: int) -> tuple[str, str | None]:
+    """A line's label and colour: with one level the condition's own colour; with several,
+    the level in the label and matplotlib's cycle to tell them apart."""
+    label = LABELS.get(condition, condition) + (f", {level}" if levels > 1 else "")
+    return label, COLOURS.get(condition) if levels == 1 else None
 
 
 def _band(axis: Any, per_seed: Sequence[Sequence[float]], label: str, colour: str | None) -> None:
