@@ -333,6 +333,7 @@ def draft(
     settings: CycleSettings,
     folded: set[int],
     known: Sequence[Known] = (),
+    refuted: frozenset[str] = frozenset(),
 ) -> Drafting:
     """Cluster the unexplained experiences and draft from the clusters with news in them.
 
@@ -381,6 +382,7 @@ def draft(
             min_support=_draft_support(settings),
             min_purity=settings.draft_accuracy or settings.thresholds.promote_accuracy,
             known=known,
+            refuted=refuted,
         )
         try:
             made_here = make(brief)

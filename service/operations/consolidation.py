@@ -96,6 +96,7 @@ def _decide(snapshot: Snapshot, drafter: Drafter) -> _Reading:
         settings,
         folded_now,
         snapshot.known,
+        snapshot.refuted,
     )
     return _Reading(
         snapshot=snapshot,

@@ -25,6 +25,7 @@ from service.loop.retrieval import (
     score,
 )
 from service.loop.rules import RuleView, expectation
+from service.loop.specificity import narrower
 from service.operations.common import allowed, config_of, head_for
 from service.operations.probes import Candidate, ProbeDesk
 from service.operations.served import ServedCache, ServedRuleData, Snapshot, SpaceHeads
@@ -187,7 +188,10 @@ def _without_conflicts(
     rules: Sequence[ServedRuleData], action_type: str | None, state: Mapping[str, Any]
 ) -> list[ServedRuleData]:
     """Rules that predict opposite outcomes for the same action in this state are not served
-    side by side: the one with the stronger evidence stays, the others wait."""
+    side by side: the one with the stronger evidence about this state stays, the others
+    wait. A principle whose condition is narrower than an opposite rule's is the exception
+    to it: its record is about states like this one, where the broad rule's is mostly about
+    others, so the broad rule does not compete with it (``loop/specificity.py``)."""
     predicted: dict[str, dict[str, list[ServedRuleData]]] = {}
     for rule in rules:
         action = _speaks_of(rule, action_type)
@@ -199,15 +203,30 @@ def _without_conflicts(
     for outcomes in predicted.values():
         if len(outcomes) < 2:
             continue
+        sides = [(outcome, rule) for outcome, side in outcomes.items() for rule in side]
+        standing = [
+            rule
+            for outcome, rule in sides
+            if not any(_excepts(other, rule) for o, other in sides if o != outcome)
+        ]
         # Equal evidence: the rule stored first stays (not the larger of two random ids).
         strongest = max(
-            (r for side in outcomes.values() for r in side),
-            key=lambda r: (*_strength(r), -order[r.id]),
+            standing or [r for _, r in sides], key=lambda r: (*_strength(r), -order[r.id])
         )
         for outcome, side in outcomes.items():
             if outcome != expectation(strongest.view, _speaks_of(strongest, action_type), state):
                 dropped.update(r.id for r in side)
     return [rule for rule in rules if rule.id not in dropped]
+
+
+def _excepts(exception: ServedRuleData, rule: ServedRuleData) -> bool:
+    """Whether ``exception``, predicting the opposite of ``rule``, stands over it here."""
+    return (
+        exception.tier == "principle"
+        and not exception.view.arms
+        and not rule.view.arms
+        and narrower(exception.when, rule.when)
+    )
 
 
 def _strength(rule: ServedRuleData) -> tuple[bool, int, float]:

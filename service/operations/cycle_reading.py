@@ -75,6 +75,7 @@ class Snapshot:
     folded: set[int]
     vectors: dict[str, bytes]
     fingerprints: frozenset[str]
+    refuted: frozenset[str]
     statements: list[str]
     known: list[Known]
     rejudged: list[int]
@@ -109,6 +110,7 @@ def read(session: Session, space: Space) -> Snapshot:
         folded={r.id for r in rows if r.folded},
         vectors=vectors,
         fingerprints=frozenset(rules.fingerprints(space.id)),
+        refuted=frozenset(rules.refuted_fingerprints(space.id)),
         statements=list(rules.statements(space.id)),
         known=[Known(tuple(r.actions), r.when, r.expect) for r in held_rules],
         rejudged=[r.id for r in rows if r.rejudge],

@@ -58,6 +58,8 @@ class Brief:
     min_support: int = 3
     min_purity: float = 0.85
     known: Sequence[Known] = ()
+    # Fingerprints of rules verification refuted: the drafter looks within their conditions.
+    refuted: frozenset[str] = frozenset()
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 

@@ -11,13 +11,15 @@ refinement: the attempts the general one matches and it does not are significant
 or higher" at 100%, the difference all on layer 2). A condition that only restates one
 already chosen (across the clusters of a cycle, and against the rules the space serves), or
 widens one to cases where it holds less often, is not drafted, so one law seen in several
-clusters becomes one rule. Verification then decides whether a draft holds.
+clusters becomes one rule. A condition verification has refuted is not drafted again; the
+search goes on among the conditions within it. Verification then decides whether a draft
+holds.
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from itertools import combinations
 
 from scipy.special import betaincc
@@ -52,6 +54,13 @@ _SPECIFICITY = {
     "in": 2,
     "contains": 2,
 }
+
+
+def _fingerprint(action: str, candidate: Candidate) -> str:
+    """The fingerprint of the rule ``_write`` makes of ``candidate``."""
+    expect = "failure" if candidate.failing else "success"
+    kind = wording.kind(candidate.conditions, candidate.failing)
+    return fingerprint(kind, (action,), candidate.when, expect)
 
 
 def _plausibly_pure(right: int, n: int, purity: float) -> bool:
@@ -132,10 +141,14 @@ class InductionDrafter:
         explained = [*taken]
         chosen: list[Candidate] = []
         news = total_failed >= NEWS * total
+
+        def refuted(candidate: Candidate) -> bool:
+            return _fingerprint(action, candidate) in brief.refuted
+
         for round_ in range(1 + COVERING_ROUNDS):
             found = self._found(tried, uncovered, failures, news, brief, member_ids)
             known = [*taken, *map(as_known, chosen)]
-            fresh = self._select(found, known, population, brief.min_purity)
+            fresh = self._select(found, known, population, brief.min_purity, refuted)
             if round_ and not fresh:
                 break
             chosen = [c for c in chosen if not any(within(f, c) for f in fresh)] + fresh
@@ -192,11 +205,18 @@ class InductionDrafter:
         taken: Sequence[Known],
         population: Sequence[Case],
         purity: float,
+        refuted: Callable[[Candidate], bool],
     ) -> list[Candidate]:
         """For each outcome, the most general candidate that restates and over-widens no rule
         already chosen or served; or, where a narrower candidate is a real refinement of it
         (so the general one is impure), the most general such refinement in its place. One
-        per outcome and round: the next round looks among what it leaves unexplained."""
+        per outcome and round: the next round looks among what it leaves unexplained.
+
+        A candidate that verification has already refuted is not offered again, and the
+        search goes on among the conditions within it: the general one was found impure on
+        evidence the drafter may no longer see (attempts since folded into other principles,
+        or collected), so a narrower condition pure on what it sees now is worth a test.
+        """
         chosen: list[Candidate] = []
         ordered = sorted(found, key=lambda c: self._worth(c, purity))
         for failing in (True, False):
@@ -204,8 +224,10 @@ class InductionDrafter:
             best = next((c for c in side if self._new(c, taken, population)), None)
             while best is not None:
                 general = best
-                best = next((c for c in side if self._refines(c, general, taken, population)), None)
-                if best is None:
+                spent = refuted(general)
+                narrows = self._narrows if spent else self._refines
+                best = next((c for c in side if narrows(c, general, taken, population)), None)
+                if best is None and not spent:
                     chosen.append(general)
         return chosen
 
@@ -221,6 +243,20 @@ class InductionDrafter:
             and within(candidate, general)
             and self._new(candidate, taken, population)
             and not restates(candidate, as_known(general), self._scorer.failures(population))
+        )
+
+    def _narrows(
+        self,
+        candidate: Candidate,
+        general: Candidate,
+        taken: Sequence[Known],
+        population: Sequence[Case],
+    ) -> bool:
+        return (
+            candidate is not general
+            and within(candidate, general)
+            and candidate.matched != general.matched
+            and self._new(candidate, taken, population)
         )
 
     def _new(

@@ -156,6 +156,12 @@ class RuleRepository:
         )
         return {str(fingerprint): str(rule_id) for fingerprint, rule_id in rows}
 
+    def refuted_fingerprints(self, space_id: int) -> set[str]:
+        rows = self.session.execute(
+            select(Rule.fingerprint).where(Rule.space_id == space_id, Rule.status == "refuted")
+        )
+        return {str(fingerprint) for (fingerprint,) in rows}
+
     def add(self, rule: Rule) -> Rule:
         self.session.add(rule)
         self.session.flush()

@@ -151,6 +151,45 @@ def test_rules_that_contradict_each_other_are_not_served_side_by_side(api: Api) 
     assert served({"weight": "light", "layer": 1}) == ["PREFER"]
 
 
+def test_a_narrower_principle_is_the_exception_to_a_broad_opposite_one(api: Api) -> None:
+    """The broad rule has far more support, but its record is mostly about other states: in
+    the states the narrow principle speaks of, the narrow one's record is the evidence."""
+    api.space("stack")
+    prefer = {
+        "type": "PREFER",
+        "statement": "Place boxes up to layer 2.",
+        "actions": ["place"],
+        "when": {"key": "layer", "op": "le", "value": 2},
+        "confidence": 0.9,
+        "support": 60,
+    }
+    avoid = {
+        "type": "AVOID",
+        "statement": "Do not place a heavy box on the paint layer.",
+        "actions": ["place"],
+        "when": {
+            "all": [
+                {"key": "weight", "op": "eq", "value": "heavy"},
+                {"key": "layer", "op": "le", "value": 2},
+                {"key": "surface", "op": "eq", "value": "paint"},
+            ]
+        },
+        "confidence": 0.9,
+        "support": 6,
+    }
+    for rule in (prefer, avoid):
+        assert api.post("/v1/spaces/stack/principles", json=rule).status_code == 201
+
+    def served(state: dict[str, Any]) -> list[str]:
+        params = {"action_type": "place", "state": json.dumps(state)}
+        answer = api.get("/v1/spaces/stack/context", params=params).json()
+        return [r["type"] for r in (*answer["principles"], *answer["hypotheses"])]
+
+    assert served({"weight": "heavy", "layer": 1, "surface": "paint"}) == ["AVOID"]
+    assert served({"weight": "heavy", "layer": 1, "surface": "wood"}) == ["PREFER"]
+    assert served({"weight": "light", "layer": 2, "surface": "paint"}) == ["PREFER"]
+
+
 def test_query_scores_are_the_hashing_similarity_of_the_statements(api: Api) -> None:
     """Statement vectors are kept per revision of the rules; the scores are what embedding
     the statements afresh for each read gives."""

@@ -218,3 +218,26 @@ def test_thresholds_on_readings_sit_between_the_values_seen() -> None:
     above = min(v for v in seen if v > 300)
     assert below < avoid.when["value"] <= above
     assert len(str(avoid.when["value"])) <= len(str(above)) + 2
+
+
+def test_a_refuted_condition_is_searched_within_not_offered_again() -> None:
+    """The pending-dependency law looks pure on these attempts, but verification refuted it
+    (on attempts the drafter no longer sees): the drafter offers narrower conditions inside
+    it instead, and never the refuted one."""
+    from service.loop.rules import fingerprint
+
+    population = cases(120, rule="sequence")
+    general = [d for d in InductionDrafter().draft(brief(population)) if d.expect == "failure"]
+    assert [d.when for d in general] == [{"key": "deps_pending", "op": "eq", "value": True}]
+    refuted = frozenset(fingerprint(d.type, d.actions, d.when, d.expect) for d in general)
+    narrower = [
+        d
+        for d in InductionDrafter().draft(brief(population, refuted=refuted))
+        if d.expect == "failure"
+    ]
+    assert narrower
+    for draft in narrower:
+        parts = draft.when["all"]
+        assert {"key": "deps_pending", "op": "eq", "value": True} in parts
+        assert len(parts) == 2
+        assert fingerprint(draft.type, draft.actions, draft.when, draft.expect) not in refuted
