@@ -102,10 +102,11 @@ class _Remembered:
 
 
 _remembered = _Remembered(REMEMBERED_STATES)
+_STATE_KEY = json.JSONEncoder(sort_keys=True, default=str).encode
 
 
 def embed_states(states: Sequence[Mapping[str, Any]]) -> NDArray[np.float32]:
-    keys = [json.dumps(s, sort_keys=True, default=str) for s in states]
+    keys = [_STATE_KEY(s) for s in states]
     out = np.zeros((len(states), DIMENSIONS), dtype=np.float32)
     missing = _remembered.fill(keys, out)
     if missing:

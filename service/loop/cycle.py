@@ -6,7 +6,6 @@ database, so every rule of the loop can be tested with a handful of values.
 
 from __future__ import annotations
 
-import json
 from bisect import bisect_right
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -25,7 +24,14 @@ from service.loop.attribution import (
 )
 from service.loop.clustering import cluster
 from service.loop.gates import StateIndex
-from service.loop.rules import Observed, RuleView, consistent, fingerprint, index_key
+from service.loop.rules import (
+    Observed,
+    RuleView,
+    consistent,
+    fingerprint,
+    index_key,
+    state_text,
+)
 from service.loop.verification import (
     Thresholds,
     Verdict,
@@ -349,7 +355,7 @@ def draft(
     firsts: list[Case] = []
     inverse: list[int] = []
     for stored in pool:
-        key = json.dumps(stored.case.state, sort_keys=True, default=str)
+        key = state_text(stored.case.state)
         if key not in rows:
             rows[key] = len(firsts)
             firsts.append(stored.case)

@@ -13,6 +13,14 @@ from typing import Any
 
 from physmem_client.predicates import Matcher, canonical, compile_predicate
 
+_STATE_TEXT = json.JSONEncoder(sort_keys=True, default=str)
+
+
+def state_text(state: Mapping[str, Any]) -> str:
+    """A state as canonical JSON (keys sorted): equal states give equal text. One encoder
+    serves every call (``json.dumps`` with options builds a new one each time)."""
+    return _STATE_TEXT.encode(state)
+
 
 @lru_cache(maxsize=65536)
 def _compiled(text: str) -> Matcher:

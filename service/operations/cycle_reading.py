@@ -3,7 +3,6 @@ attribute and to cluster, and the state vectors already computed, as plain data.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -15,6 +14,7 @@ from sqlalchemy.orm import Session
 
 from service.embedding import Embedder, embedder_for
 from service.loop.cycle import Held, Stored
+from service.loop.rules import state_text
 from service.models import Rule, Space
 from service.operations.common import config_of
 from service.operations.rules import record_of, view
@@ -54,7 +54,7 @@ def _held(rule: Rule) -> Held:
 
 
 def state_key(state: dict[str, Any]) -> str:
-    return json.dumps(state, sort_keys=True, default=str)
+    return state_text(state)
 
 
 @dataclass

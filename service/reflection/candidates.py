@@ -253,10 +253,13 @@ def conditions_for(key: str, values: Iterable[Any], column: Column | None) -> li
     return list({condition_key(c): c for c in found}.values())
 
 
+_NESTED_TEXT = json.JSONEncoder(sort_keys=True, default=repr).encode
+
+
 def _group_key(present: bool, value: Any) -> tuple[bool, str, Any]:
     """Tells apart every two values a condition could tell apart (True, 1 and 1.0 too)."""
     if isinstance(value, list | dict):
-        return (present, type(value).__name__, json.dumps(value, sort_keys=True, default=repr))
+        return (present, type(value).__name__, _NESTED_TEXT(value))
     return (present, type(value).__name__, value)
 
 
@@ -275,7 +278,11 @@ class Groups:
         representatives: list[Mapping[str, Any]] = []
         codes = np.empty(len(population), dtype=np.int64)
         for index, case in enumerate(population):
-            found = _group_key(*value_at(case.state, key))
+            state = case.state
+            # A key the state has at its top level is most of them: no dotted lookup.
+            found = (
+                _group_key(True, state[key]) if key in state else _group_key(*value_at(state, key))
+            )
             slot = slots.get(found)
             if slot is None:
                 slot = slots[found] = len(representatives)
