@@ -22,7 +22,7 @@ from service.loop.attribution import (
     attribute,
     rejudged,
 )
-from service.loop.clustering import cluster
+from service.loop.clustering import Similarities, cluster
 from service.loop.gates import StateIndex
 from service.loop.rules import (
     Observed,
@@ -340,12 +340,15 @@ def draft(
     folded: set[int],
     known: Sequence[Known] = (),
     refuted: frozenset[str] = frozenset(),
+    kept: Similarities | None = None,
 ) -> Drafting:
     """Cluster the unexplained experiences and draft from the clusters with news in them.
 
     A cluster has news when it holds a surprise recorded since the last cycle; with the
     resonance filter off, every cluster does. A cluster whose drafter fails keeps its news:
     ``retry_after`` says how far the next cycle's "since" may advance so it is tried again.
+    ``kept``: the similarities of states earlier cycles clustered (only for vectors that are
+    a function of their state alone).
     """
     pool = [s for s in experiences if s.case.id not in folded]
     if not settings.episodic or len(pool) < settings.cluster_min_size:
@@ -361,7 +364,7 @@ def draft(
             firsts.append(stored.case)
         inverse.append(rows[key])
     groups = _with_strays(
-        cluster(embed(firsts), settings.cluster_similarity, inverse),
+        cluster(embed(firsts), settings.cluster_similarity, inverse, list(rows), kept),
         pool,
         settings.cluster_min_size,
     )

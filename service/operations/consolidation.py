@@ -4,7 +4,9 @@ the next cycle, so the loop never overwrites a person's change."""
 
 from __future__ import annotations
 
+import threading
 import time
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,6 +18,7 @@ from service.db.session import Database
 from service.embedding import embedder_for
 from service.errors import NotFound
 from service.loop.attribution import drafted
+from service.loop.clustering import Similarities
 from service.loop.cycle import CycleSettings, Drafting, Judged, draft, judge
 from service.loop.rules import fingerprint
 from service.loop.verification import Thresholds, Verdict
@@ -78,6 +81,22 @@ class _Reading:
     think_ms: float
 
 
+# The similarities of each recently consolidated space's distinct states, kept from one of
+# its cycles to the next (loop/clustering.py); a few spaces at a time, at most 16 MB each.
+_KEPT: OrderedDict[tuple[int, str], Similarities] = OrderedDict()
+KEPT_SPACES = 4
+_KEPT_LOCK = threading.Lock()
+
+
+def _similarities(space_id: int, embedder: str) -> Similarities:
+    with _KEPT_LOCK:
+        kept = _KEPT.pop((space_id, embedder), None) or Similarities()
+        _KEPT[(space_id, embedder)] = kept
+        while len(_KEPT) > KEPT_SPACES:
+            _KEPT.popitem(last=False)
+        return kept
+
+
 def _decide(snapshot: Snapshot, drafter: Drafter) -> _Reading:
     started = time.perf_counter()
     settings = cycle_settings(snapshot.config)
@@ -85,10 +104,11 @@ def _decide(snapshot: Snapshot, drafter: Drafter) -> _Reading:
     folded_now = {eid for j in judged for eid in j.fold}
     unfolded = [s for s in snapshot.stored if s.case.id not in snapshot.folded]
     new_vectors: dict[int, bytes] = {}
+    embedder = embedder_for(snapshot.config.embedder)
     drafting = draft(
         unfolded,
         snapshot.fresh_after,
-        embedding(embedder_for(snapshot.config.embedder), snapshot.vectors, new_vectors),
+        embedding(embedder, snapshot.vectors, new_vectors),
         drafter.draft,
         snapshot.task,
         snapshot.statements,
@@ -97,6 +117,7 @@ def _decide(snapshot: Snapshot, drafter: Drafter) -> _Reading:
         folded_now,
         snapshot.known,
         snapshot.refuted,
+        None if embedder.centre else _similarities(snapshot.space_id, snapshot.config.embedder),
     )
     return _Reading(
         snapshot=snapshot,

@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import json
 import random
 import subprocess
 import sys
@@ -98,3 +99,49 @@ def test_rows_far_from_every_tree_cluster_still_cluster_among_themselves(
     rare = [{"kind": "rare", "x": i, "shared": "yes"} for i in range(12)]  # one of each
     groups = cluster(embed_states(common + rare), similarity=0.3)
     assert frozenset(range(30, 42)) in _partition(groups)
+
+
+def _canonical(state: dict[str, object]) -> str:
+    return json.dumps(state, sort_keys=True)
+
+
+def test_kept_similarities_are_bit_for_bit_those_computed_afresh() -> None:
+    """Cycle after cycle the pool grows and loses states (folded, collected); the distances
+    from kept similarities equal those computed over the whole pool each time, and so do
+    the clusters, through a reset past the capacity."""
+    rng = random.Random(4)
+    colours = ["red", "green", "blue", "gray", "pink", "orange", "black"]
+    states: list[dict[str, object]] = [{"action_type": "insert"}, {}]  # one with no features
+    for _ in range(560):  # lists of several lengths: unit vectors with many different norms
+        states.append(
+            {
+                "action_type": rng.choice(["pick", "insert", "reorient"]),
+                "blocked": rng.sample(colours, rng.randrange(3)),
+                "remaining": rng.sample(colours, rng.randrange(1, 7)),
+                "lying": rng.random() < 0.3,
+                "progress": round(rng.random(), 2),
+            }
+        )
+    kept = clustering.Similarities(capacity=450)
+    resets = 0
+    for low, high in ((0, 2), (0, 40), (0, 41), (0, 150), (0, 300), (0, 450), (300, 562)):
+        pool = sorted(rng.sample(range(low, high), max(2, (high - low) * 4 // 5)))
+        keys = [_canonical(states[i]) for i in pool]
+        vectors = embed_states([states[i] for i in pool])
+        before = len(kept)
+        found = kept.distances(keys, vectors)
+        resets += len(kept) < before
+        assert found is not None
+        assert np.array_equal(found, clustering.cosine_distances(vectors))
+        assert cluster(vectors, 0.6, None, keys, kept) == cluster(vectors, 0.6)
+    assert resets >= 1
+    more, _ = _families(700, seed=6)
+    assert kept.distances([_canonical(s) for s in more], embed_states(more)) is None
+
+
+def test_kept_similarities_leave_dense_vectors_to_the_direct_product() -> None:
+    dense = np.random.default_rng(5).random((20, 16)).astype(np.float32)
+    kept = clustering.Similarities()
+    assert kept.distances([str(i) for i in range(20)], dense) is None
+    keys = [str(i) for i in range(20)]
+    assert cluster(dense, 0.6, None, keys, kept) == cluster(dense, 0.6)
