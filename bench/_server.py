@@ -64,7 +64,7 @@ def migrated_settings(key: str) -> Iterator[Any]:
     with tempfile.TemporaryDirectory() as tmp:
         settings = Settings(
             _env_file=None,
-            database_url=f"sqlite:///{tmp}/bench.db",  # type: ignore[call-arg]
+            database_url=f"sqlite:///{tmp}/bench.db",
             admin_key=key,
             data_dir=Path(tmp),
             scheduler=False,
