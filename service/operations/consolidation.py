@@ -260,7 +260,9 @@ def run_cycle(
     reading = _decide(snapshot, drafter)
     write_started = time.perf_counter()
     with database.unit_of_work() as session:
-        space = SpaceRepository(session).by_name(space_name)
+        # The space's row before any rule's: records and episode ends take it first and then
+        # update rules, so the other order deadlocks with them on PostgreSQL.
+        space = SpaceRepository(session).by_name(space_name, lock=True)
         if space is None or space.id != snapshot.space_id:
             raise NotFound(f"space {space_name!r} went away during consolidation")
         counts = _apply_judgement(session, reading)

@@ -382,7 +382,9 @@ def update(
     body: RuleUpdate,
     if_match: str | None,
 ) -> Rule:
-    space = space_for(session, principal, space_name, Permission.RULE_WRITE)
+    # The space's row before the rule's, in the order records take them (they lock the space,
+    # then reinforce rules): the other order can deadlock with a record on PostgreSQL.
+    space = space_for(session, principal, space_name, Permission.RULE_WRITE, lock=True)
     repository = RuleRepository(session)
     rule = repository.get(space.id, rule_id, lock=True)
     if rule is None or rule.tier != tier:
@@ -430,7 +432,9 @@ def delete(
     rule_id: str,
     if_match: str | None,
 ) -> None:
-    space = space_for(session, principal, space_name, Permission.RULE_WRITE)
+    # The space's row before the rule's, in the order records take them (they lock the space,
+    # then reinforce rules): the other order can deadlock with a record on PostgreSQL.
+    space = space_for(session, principal, space_name, Permission.RULE_WRITE, lock=True)
     repository = RuleRepository(session)
     rule = repository.get(space.id, rule_id, lock=True)
     if rule is None or rule.tier != tier:
