@@ -2,6 +2,11 @@
 
 python -m bench.context_latency [--principles 100,1000,10000] [--experiences 1000,100000]
     [--mix equality|realistic]  (the rule shapes: bench/rule_mix.py)
+    [--out bench/results/context_latency.json] [--plot PNG]
+
+With --plot, the figure (context p50 and the /healthz floor against principles, a panel per
+number of experiences, a line per mix) is drawn from the rows at --out. With --plot-only, no
+server is started: the figure is drawn from the results file as it is.
 """
 
 from __future__ import annotations
@@ -9,6 +14,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import os
 import random
 import time
 from pathlib import Path
@@ -75,7 +81,9 @@ def measure(
     asked = {**state(random.Random(2)), "slot": 7, "target_blocked_by_colors": ["r"]}
     params = {"action_type": "insert", "state": json.dumps(asked)}
     # Memory as a cycle leaves it; the scheduler is off, so no cycle runs while timing.
+    started = time.perf_counter()
     client.post(f"/v1/spaces/{space}/consolidate").raise_for_status()
+    cycle = time.perf_counter() - started
     path = f"/v1/spaces/{space}/context?{urlencode(params)}"
     _timed(client, [path], 50)  # warm the cache
     context, health = _timed(client, [path, "/healthz"], samples)
@@ -93,7 +101,65 @@ def measure(
         "ratio_p50": round(percentile(context, 50) / percentile(health, 50), 2),
         "served": len(served["principles"]),
         "tiers_after_cycle": tiers,
+        "cycle_seconds": round(cycle, 2),
+        "load_average": round(os.getloadavg()[0], 2),
     }
+
+
+def plot(rows: list[dict[str, Any]], path: str | Path) -> None:
+    """Context p50 (solid) and the /healthz p50 on the same connection (dotted) against the
+    number of principles, log-scaled: a panel per number of experiences, a colour per mix."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    experiences = sorted({row["experiences"] for row in rows})
+    mixes = [mix for mix in MIXES if any(row["mix"] == mix for row in rows)]
+    colours = plt.get_cmap("tab10")
+    top = max(row["context_p50_ms"] for row in rows) * 1.15
+    figure, axes = plt.subplots(
+        1, len(experiences), figsize=(4.6 * len(experiences), 3.8), squeeze=False
+    )
+    for axis, count in zip(axes[0], experiences, strict=True):
+        for n, mix in enumerate(mixes):
+            line = sorted(
+                (row for row in rows if row["mix"] == mix and row["experiences"] == count),
+                key=lambda row: row["principles"],
+            )
+            x = [row["principles"] for row in line]
+            axis.plot(
+                x,
+                [row["context_p50_ms"] for row in line],
+                color=colours(n),
+                marker="o",
+                linewidth=1.8,
+                label=f"context, {mix}",
+            )
+            axis.plot(
+                x,
+                [row["healthz_p50_ms"] for row in line],
+                color=colours(n),
+                marker=".",
+                linestyle=":",
+                linewidth=1.4,
+                label=f"/healthz, {mix} run",
+            )
+        axis.set_xscale("log")
+        ticks = sorted({row["principles"] for row in rows})
+        axis.set_xticks(ticks, [f"{tick:,}" for tick in ticks])
+        axis.minorticks_off()
+        axis.set_ylim(0, top)
+        axis.set_title(f"{count:,} experiences", fontsize=10)
+        axis.set_xlabel("principles imported")
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8, loc="upper left")
+    axes[0][0].set_ylabel("p50 latency (ms)")
+    figure.suptitle("Context p50 against principles (dotted: /healthz on the same connection)")
+    figure.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
 
 
 def main() -> None:
@@ -108,7 +174,16 @@ def main() -> None:
         default="1",
         help="the server's PHYSMEM_SPACE_CACHE_SECONDS; 0 reads the database on every request",
     )
+    parser.add_argument("--plot", help="also draw the figure from the rows at --out (PNG)")
+    parser.add_argument(
+        "--plot-only", action="store_true", help="measure nothing; draw --plot from --out"
+    )
     args = parser.parse_args()
+    if args.plot_only:
+        if not args.plot:
+            parser.error("--plot-only needs --plot")
+        plot(json.loads(Path(args.out).read_text()), args.plot)
+        return
     rows = []
     with (
         service(
@@ -118,7 +193,7 @@ def main() -> None:
             }
         ) as (url, key, _),
         httpx.Client(
-            base_url=url, headers={"Authorization": f"Bearer {key}"}, timeout=120
+            base_url=url, headers={"Authorization": f"Bearer {key}"}, timeout=3600
         ) as client,
     ):
         for mix in args.mix.split(","):
@@ -127,7 +202,9 @@ def main() -> None:
                     row = measure(client, count, experiences, args.samples, mix)
                     rows.append(row)
                     print(json.dumps(row), flush=True)
-    save_results(Path(args.out), rows)
+                    save_results(Path(args.out), rows)  # a run cut short keeps its rows
+    if args.plot:
+        plot(rows, args.plot)
 
 
 if __name__ == "__main__":
