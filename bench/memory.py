@@ -39,7 +39,7 @@ def main() -> None:
                 "config": {"n_max": 10**7, "embedder": args.embedder},
             },
         ).raise_for_status()
-        items = _items("m", args.experiences)
+        items = _items("m", args.experiences, None)
         for start in range(0, len(items), 1000):
             client.post(
                 "/v1/spaces/m/experiences", json={"experiences": items[start : start + 1000]}
