@@ -238,11 +238,8 @@ class InductionDrafter:
         taken: Sequence[Known],
         population: Sequence[Case],
     ) -> bool:
-        return (
-            candidate is not general
-            and within(candidate, general)
-            and self._new(candidate, taken, population)
-            and not restates(candidate, as_known(general), self._scorer.failures(population))
+        return self._narrows(candidate, general, taken, population) and not restates(
+            candidate, as_known(general), self._scorer.failures(population)
         )
 
     def _narrows(
@@ -252,6 +249,8 @@ class InductionDrafter:
         taken: Sequence[Known],
         population: Sequence[Case],
     ) -> bool:
+        """Whether ``candidate`` is new and matches a proper subset of ``general``'s cases
+        with the same prediction (a candidate matching the same cases restates it)."""
         return (
             candidate is not general
             and within(candidate, general)

@@ -116,6 +116,13 @@ def test_bad_state_is_422(api: Api) -> None:
     assert api.get("/v1/spaces/none/context").status_code == 404
 
 
+def served_types(api: Api, state: dict[str, Any]) -> list[str]:
+    """The types of the rules a place in ``state`` is served in the space "stack"."""
+    params = {"action_type": "place", "state": json.dumps(state)}
+    answer = api.get("/v1/spaces/stack/context", params=params).json()
+    return [r["type"] for r in (*answer["principles"], *answer["hypotheses"])]
+
+
 def test_rules_that_contradict_each_other_are_not_served_side_by_side(api: Api) -> None:
     api.space("stack")
     prefer = {
@@ -140,15 +147,10 @@ def test_rules_that_contradict_each_other_are_not_served_side_by_side(api: Api) 
     assert api.post("/v1/spaces/stack/principles", json=prefer).status_code == 201
     assert api.post("/v1/spaces/stack/hypotheses", json=avoid).status_code == 201
 
-    def served(state: dict[str, Any]) -> list[str]:
-        params = {"action_type": "place", "state": json.dumps(state)}
-        answer = api.get("/v1/spaces/stack/context", params=params).json()
-        return [r["type"] for r in (*answer["principles"], *answer["hypotheses"])]
-
     # Both speak of a heavy box on layer 2: the principle, with the stronger evidence, wins.
-    assert served({"weight": "heavy", "layer": 2}) == ["PREFER"]
-    assert served({"weight": "heavy", "layer": 3}) == ["AVOID"]
-    assert served({"weight": "light", "layer": 1}) == ["PREFER"]
+    assert served_types(api, {"weight": "heavy", "layer": 2}) == ["PREFER"]
+    assert served_types(api, {"weight": "heavy", "layer": 3}) == ["AVOID"]
+    assert served_types(api, {"weight": "light", "layer": 1}) == ["PREFER"]
 
 
 def test_a_narrower_principle_is_the_exception_to_a_broad_opposite_one(api: Api) -> None:
@@ -180,14 +182,9 @@ def test_a_narrower_principle_is_the_exception_to_a_broad_opposite_one(api: Api)
     for rule in (prefer, avoid):
         assert api.post("/v1/spaces/stack/principles", json=rule).status_code == 201
 
-    def served(state: dict[str, Any]) -> list[str]:
-        params = {"action_type": "place", "state": json.dumps(state)}
-        answer = api.get("/v1/spaces/stack/context", params=params).json()
-        return [r["type"] for r in (*answer["principles"], *answer["hypotheses"])]
-
-    assert served({"weight": "heavy", "layer": 1, "surface": "paint"}) == ["AVOID"]
-    assert served({"weight": "heavy", "layer": 1, "surface": "wood"}) == ["PREFER"]
-    assert served({"weight": "light", "layer": 2, "surface": "paint"}) == ["PREFER"]
+    assert served_types(api, {"weight": "heavy", "layer": 1, "surface": "paint"}) == ["AVOID"]
+    assert served_types(api, {"weight": "heavy", "layer": 1, "surface": "wood"}) == ["PREFER"]
+    assert served_types(api, {"weight": "light", "layer": 2, "surface": "paint"}) == ["PREFER"]
 
 
 def test_query_scores_are_the_hashing_similarity_of_the_statements(api: Api) -> None:
