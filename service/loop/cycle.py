@@ -101,64 +101,95 @@ Embed = Callable[[Sequence[Case]], NDArray[np.float32]]
 DraftFn = Callable[[Brief], list[Draft]]
 
 
-class _Index:
-    """New experiences by action type and by (key, value), so each rule only looks at those
-    that could match it; per action also the ids in order with a running count of failures,
-    for what a rule's action did outside its condition."""
+class _Tally:
+    """Cases by action type in id order, with a running count of failures: how many of an
+    action's cases, and how many failed, came after a given id."""
 
-    def __init__(self, experiences: Sequence[Stored]) -> None:
-        self.experiences = experiences
-        self.by_action: dict[str, list[int]] = {}
-        self.by_value: dict[tuple[str, tuple[str, Any]], set[int]] = {}
-        for n, stored in enumerate(experiences):
-            self.by_action.setdefault(stored.case.action_type, []).append(n)
-            for key, value in stored.case.state.items():
-                indexed = index_key(value)
-                if indexed is not None:
-                    self.by_value.setdefault((key, indexed), set()).add(n)
-        self._position = {s.case.id: n for n, s in enumerate(experiences)}
-        self._gated = StateIndex([s.case.state for s in experiences])
+    def __init__(self, cases: Sequence[Case]) -> None:
         self._ids: dict[str | None, list[int]] = {}
         self._failed: dict[str | None, list[int]] = {}
-        groups: dict[str | None, list[int]] = {None: list(range(len(experiences)))}
-        groups.update(self.by_action)
-        for action, positions in groups.items():
-            ordered = sorted(positions, key=lambda n: experiences[n].case.id)
-            self._ids[action] = [experiences[n].case.id for n in ordered]
+        groups: dict[str | None, list[Case]] = {None: list(cases)}
+        for case in cases:
+            groups.setdefault(case.action_type, []).append(case)
+        for action, members in groups.items():
+            ordered = sorted(members, key=lambda case: case.id)
+            self._ids[action] = [case.id for case in ordered]
             running = [0]
-            for n in ordered:
-                running.append(running[-1] + (not experiences[n].case.success))
+            for case in ordered:
+                running.append(running[-1] + (not case.success))
             self._failed[action] = running
 
-    def case(self, experience_id: int) -> Case:
-        return self.experiences[self._position[experience_id]].case
-
-    def candidates(self, rule: RuleView) -> list[int]:
-        if rule.actions:
-            pool = [n for action in rule.actions for n in self.by_action.get(action, ())]
-        else:
-            pool = list(range(len(self.experiences)))
-        for key, value in rule.requires:
-            having = self.by_value.get((key, value), set())
-            pool = [n for n in pool if n in having]
-            if not pool:
-                break
-        if rule.gates and not rule.requires:
-            passing = self._gated.passing(rule.gates)
-            pool = [n for n in pool if n in passing]
-        return sorted(pool)
-
-    def after(self, rule: RuleView, through: int) -> tuple[int, int]:
-        """(attempts, failures) of the rule's actions among experiences newer than
+    def after(self, actions: Sequence[str], through: int) -> tuple[int, int]:
+        """(cases, failures) of these actions (of any, if none is named) newer than
         ``through``."""
         attempts = failures = 0
-        for action in rule.actions or (None,):
+        for action in actions or (None,):
             ids = self._ids.get(action, [])
             start = bisect_right(ids, through)
             attempts += len(ids) - start
             running = self._failed.get(action, [0])
             failures += running[-1] - running[start]
         return attempts, failures
+
+
+class _Matcher:
+    """Some experiences by action type, by (key, value) and by gate, so each rule only
+    looks at those that could match it. Positions are those of the whole list."""
+
+    def __init__(self, experiences: Sequence[Stored], positions: Sequence[int]) -> None:
+        self.positions = positions
+        self.by_action: dict[str, list[int]] = {}
+        self.by_value: dict[tuple[str, tuple[str, Any]], set[int]] = {}
+        for n in positions:
+            case = experiences[n].case
+            self.by_action.setdefault(case.action_type, []).append(n)
+            for key, value in case.state.items():
+                indexed = index_key(value)
+                if indexed is not None:
+                    self.by_value.setdefault((key, indexed), set()).add(n)
+        self._gated = StateIndex([experiences[n].case.state for n in positions])
+
+    def candidates(self, rule: RuleView) -> list[int]:
+        if rule.actions:
+            pool = [n for action in rule.actions for n in self.by_action.get(action, ())]
+        else:
+            pool = list(self.positions)
+        for key, value in rule.requires:
+            having = self.by_value.get((key, value), set())
+            pool = [n for n in pool if n in having]
+            if not pool:
+                break
+        if rule.gates and not rule.requires and pool:
+            passing = {self.positions[i] for i in self._gated.passing(rule.gates)}
+            pool = [n for n in pool if n in passing]
+        return sorted(pool)
+
+
+class _Index:
+    """The experiences of a cycle: by id; per action the ids in order with a running count
+    of failures, for what a rule's action did outside its condition; and a matcher over
+    the experiences newer than each point rules were judged through (rules judged in the
+    same cycle share one), so a cycle's cost grows with its new experiences, not with all
+    those kept."""
+
+    def __init__(self, experiences: Sequence[Stored]) -> None:
+        self.experiences = experiences
+        self._position = {s.case.id: n for n, s in enumerate(experiences)}
+        self._order = sorted(range(len(experiences)), key=lambda n: experiences[n].case.id)
+        self._ids = [experiences[n].case.id for n in self._order]
+        self._matchers: dict[int, _Matcher] = {}
+        self.tally = _Tally([s.case for s in experiences])
+
+    def case(self, experience_id: int) -> Case:
+        return self.experiences[self._position[experience_id]].case
+
+    def candidates(self, rule: RuleView, through: int) -> list[int]:
+        """Positions of the experiences newer than ``through`` that could match the rule."""
+        start = bisect_right(self._ids, through)
+        matcher = self._matchers.get(start)
+        if matcher is None:
+            matcher = self._matchers[start] = _Matcher(self.experiences, self._order[start:])
+        return matcher.candidates(rule)
 
 
 def _predicted(rule: RuleView) -> str | None:
@@ -169,10 +200,8 @@ def _predicted(rule: RuleView) -> str | None:
 def _verdicts(rule: Held, index: _Index) -> list[tuple[int, bool]]:
     """(id, consistent) for the new experiences the rule predicts something about."""
     verdicts: list[tuple[int, bool]] = []
-    for n in index.candidates(rule.view):
+    for n in index.candidates(rule.view, rule.attributed_through):
         case = index.experiences[n].case
-        if case.id <= rule.attributed_through:
-            continue
         ok = consistent(rule.view, Observed(case.action_type, case.state, case.success))
         if ok is not None:
             verdicts.append((case.id, ok))
@@ -184,7 +213,7 @@ def _round(
     rule: Held,
     index: _Index,
     verdicts: list[tuple[int, bool]],
-    explained: Mapping[str, Mapping[int, set[str]]],
+    explained: Mapping[str, _Explained],
 ) -> Round:
     """A rule's verdicts; its action's outcomes outside its condition, the base rate it is
     tested against; and its verdicts on the cases no other principle explains. The test of
@@ -194,29 +223,40 @@ def _round(
     predicted = _predicted(rule.view)
     if predicted is None:
         return Round(verdicts)
-    known = explained.get(predicted, {})
+    known = explained[predicted]
+    through = rule.attributed_through
     cases = {case.id: case for case in (index.case(eid) for eid, _ in verdicts)}
-    attempts, failures = index.after(rule.view, rule.attributed_through)
+    attempts, failures = index.tally.after(rule.view.actions, through)
     attempts -= len(verdicts)
     failures -= sum(1 for case in cases.values() if not case.success)
-    for eid, by in known.items():
-        if eid <= rule.attributed_through or eid in cases or not by - {rule.view.id}:
-            continue
-        case = index.case(eid)
-        if rule.view.actions and case.action_type not in rule.view.actions:
-            continue
-        attempts -= 1
-        failures -= not case.success
-    alone = [ok for eid, ok in verdicts if not known.get(eid, set()) - {rule.view.id}]
+    # Set aside the explained cases outside the condition. A case only this rule explains
+    # is one of its own verdicts, so those are the explained cases minus its verdicts'.
+    aside, aside_failed = known.tally.after(rule.view.actions, through)
+    for eid, case in cases.items():
+        if eid in known.by:
+            aside -= 1
+            aside_failed -= not case.success
+    attempts -= aside
+    failures -= aside_failed
+    alone = [ok for eid, ok in verdicts if not known.by.get(eid, set()) - {rule.view.id}]
     mine = (sum(alone), len(alone) - sum(alone))
     if predicted == "failure":
         return Round(verdicts, (failures, attempts - failures), mine)
     return Round(verdicts, (attempts - failures, failures), mine)
 
 
+@dataclass(frozen=True, slots=True)
+class _Explained:
+    """The new experiences principles predict one outcome for: which principles do, by
+    experience id, and the experiences tallied by action."""
+
+    by: dict[int, set[str]]
+    tally: _Tally
+
+
 def _explained(
-    held: Sequence[Held], verdicts: Mapping[str, list[tuple[int, bool]]]
-) -> dict[str, dict[int, set[str]]]:
+    held: Sequence[Held], verdicts: Mapping[str, list[tuple[int, bool]]], index: _Index
+) -> dict[str, _Explained]:
     """For each outcome, the new experiences some principle predicts it for, and which."""
     found: dict[str, dict[int, set[str]]] = {"failure": {}, "success": {}}
     for rule in held:
@@ -225,7 +265,10 @@ def _explained(
             continue
         for eid, _ in verdicts[rule.view.id]:
             found[predicted].setdefault(eid, set()).add(rule.view.id)
-    return found
+    return {
+        outcome: _Explained(by, _Tally([index.case(eid) for eid in by]))
+        for outcome, by in found.items()
+    }
 
 
 def _rejudged(rule: Held, flipped: Sequence[Case]) -> list[Rejudged]:
@@ -258,7 +301,7 @@ def judge(
     flipped = [s.case for s in experiences if s.rejudge]
     episodes = {s.case.id: s.episode for s in experiences}
     verdicts = {rule.view.id: _verdicts(rule, index) for rule in held}
-    explained = _explained(held, verdicts)
+    explained = _explained(held, verdicts, index)
     for rule in held:
         new = _round(rule, index, verdicts[rule.view.id], explained)
         changes = _rejudged(rule, flipped) if flipped else []
