@@ -7,7 +7,7 @@ database, so every rule of the loop can be tested with a handful of values.
 from __future__ import annotations
 
 from bisect import bisect_right
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -119,7 +119,7 @@ class _Tally:
                 running.append(running[-1] + (not case.success))
             self._failed[action] = running
 
-    def after(self, actions: Sequence[str], through: int) -> tuple[int, int]:
+    def after(self, actions: Collection[str], through: int) -> tuple[int, int]:
         """(cases, failures) of these actions (of any, if none is named) newer than
         ``through``."""
         attempts = failures = 0
@@ -412,6 +412,7 @@ def draft(
         settings.cluster_min_size,
     )
     population = [s.case for s in pool]
+    aside = [s.case for s in experiences if s.case.id in folded] if refuted else []
     drafts: list[Draft] = []
     used = 0
     known_prints = set(fingerprints)
@@ -435,6 +436,7 @@ def draft(
             min_purity=settings.draft_accuracy or settings.thresholds.promote_accuracy,
             known=known,
             refuted=refuted,
+            folded=aside,
         )
         try:
             made_here = make(brief)

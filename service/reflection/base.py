@@ -60,6 +60,9 @@ class Brief:
     known: Sequence[Known] = ()
     # Fingerprints of rules verification refuted: the drafter looks within their conditions.
     refuted: frozenset[str] = frozenset()
+    # The experiences folded into principles (not in ``population``): what refuted a rule may
+    # lie among them, so a condition drafted within a refuted one is checked on them too.
+    folded: Sequence[Case] = ()
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 

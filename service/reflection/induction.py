@@ -145,10 +145,39 @@ class InductionDrafter:
         def refuted(candidate: Candidate) -> bool:
             return _fingerprint(action, candidate) in brief.refuted
 
+        aside = self._population(brief.folded, action)
+
+        def narrows_refuted(
+            candidate: Candidate, general: Candidate, taken: Sequence[Known]
+        ) -> bool:
+            """For a refuted ``general``: whether ``candidate`` is within it and narrower
+            counting the attempts folded into principles too, and still plausibly pure on
+            them all. The refutation's counter-examples may lie among the folded attempts:
+            on what the drafter sees, "pick from the table while its dependencies are
+            unmet" may match just what the refuted "pick while its dependencies are unmet"
+            does, and "and upright" look pure, when the folded lifts out of the board say
+            the opposite."""
+            if not within(candidate, general) or not self._new(candidate, taken, population):
+                return False
+            if not aside:
+                return candidate.matched != general.matched
+            every = (1 << len(aside)) - 1
+            mine, wide = (
+                self._scorer.score(c.conditions, aside).matched if c.conditions else every
+                for c in (candidate, general)
+            )
+            if mine & wide != mine or (mine, candidate.matched) == (wide, general.matched):
+                return False
+            n = candidate.n + mine.bit_count()
+            failed = candidate.failed + (mine & self._scorer.failures(aside)).bit_count()
+            return _plausibly_pure(failed if candidate.failing else n - failed, n, brief.min_purity)
+
         for round_ in range(1 + COVERING_ROUNDS):
             found = self._found(tried, uncovered, failures, news, brief, member_ids)
             known = [*taken, *map(as_known, chosen)]
-            fresh = self._select(found, known, population, brief.min_purity, refuted)
+            fresh = self._select(
+                found, known, population, brief.min_purity, refuted, narrows_refuted
+            )
             if round_ and not fresh:
                 break
             chosen = [c for c in chosen if not any(within(f, c) for f in fresh)] + fresh
@@ -206,6 +235,7 @@ class InductionDrafter:
         population: Sequence[Case],
         purity: float,
         refuted: Callable[[Candidate], bool],
+        narrows_refuted: Callable[[Candidate, Candidate, Sequence[Known]], bool],
     ) -> list[Candidate]:
         """For each outcome, the most general candidate that restates and over-widens no rule
         already chosen or served; or, where a narrower candidate is a real refinement of it
@@ -215,7 +245,8 @@ class InductionDrafter:
         A candidate that verification has already refuted is not offered again, and the
         search goes on among the conditions within it: the general one was found impure on
         evidence the drafter may no longer see (attempts since folded into other principles,
-        or collected), so a narrower condition pure on what it sees now is worth a test.
+        or collected), so a narrower condition pure on what it sees now is worth a test,
+        if it is narrower and pure counting the folded attempts too (``narrows_refuted``).
         """
         chosen: list[Candidate] = []
         ordered = sorted(found, key=lambda c: self._worth(c, purity))
@@ -225,8 +256,19 @@ class InductionDrafter:
             while best is not None:
                 general = best
                 spent = refuted(general)
-                narrows = self._narrows if spent else self._refines
-                best = next((c for c in side if narrows(c, general, taken, population)), None)
+                if spent:
+                    best = next(
+                        (
+                            c
+                            for c in side
+                            if c is not general and narrows_refuted(c, general, taken)
+                        ),
+                        None,
+                    )
+                else:
+                    best = next(
+                        (c for c in side if self._refines(c, general, taken, population)), None
+                    )
                 if best is None and not spent:
                     chosen.append(general)
         return chosen

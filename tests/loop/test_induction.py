@@ -241,3 +241,38 @@ def test_a_refuted_condition_is_searched_within_not_offered_again() -> None:
         assert {"key": "deps_pending", "op": "eq", "value": True} in parts
         assert len(parts) == 2
         assert fingerprint(draft.type, draft.actions, draft.when, draft.expect) not in refuted
+
+
+def test_within_a_refuted_condition_the_folded_attempts_count() -> None:
+    """Picks fail while dependencies are pending, but only from the table: the lifts out of
+    the board that refuted "pick fails while pending" were folded into a principle, so on
+    what the drafter sees "pending and from the table" matches just what the refuted rule
+    does, and "pending and upright" looks like the narrower law. Counting the folded lifts,
+    only the table one is narrower and pure."""
+    from service.loop.rules import fingerprint
+
+    rng = random.Random(3)
+
+    def pick(i: int, where: str) -> Case:
+        state = {"pending": rng.random() < 0.5, "where": where, "upright": rng.random() < 0.6}
+        return Case(i, "pick", state, not (state["pending"] and where == "table"))
+
+    seen = [pick(i, "table") for i in range(80)]
+    seen += [c for c in (pick(100 + i, "board") for i in range(30)) if not c.state["pending"]]
+    folded = [pick(200 + i, "board") for i in range(60)]
+    general = {"key": "pending", "op": "eq", "value": True}
+    drafted = [d for d in InductionDrafter().draft(brief(seen)) if d.when == general]
+    refuted = frozenset(fingerprint(d.type, d.actions, d.when, d.expect) for d in drafted)
+    assert refuted
+    table = {"key": "where", "op": "eq", "value": "table"}
+
+    def avoided(**kw: Any) -> list[Any]:
+        drafts = InductionDrafter().draft(brief(seen, refuted=refuted, limit=4, **kw))
+        return [d.when for d in drafts if d.expect == "failure"]
+
+    # Blind to the folded lifts, the drafter narrows to a condition they would refute.
+    blind = avoided()
+    assert blind and all(table not in w.get("all", [w]) for w in blind)
+    assert any({"key": "upright", "op": "eq", "value": True} in w.get("all", []) for w in blind)
+    # Counting them, it drafts the law itself.
+    assert avoided(folded=folded) == [{"all": [general, table]}]
