@@ -172,11 +172,25 @@ class InductionDrafter:
             failed = candidate.failed + (mine & self._scorer.failures(aside)).bit_count()
             return _plausibly_pure(failed if candidate.failing else n - failed, n, brief.min_purity)
 
+        def within_refuted(general: Candidate) -> list[Candidate]:
+            """The narrowings of a refuted single condition by each condition on the
+            cluster's other features, whether or not the pair pool kept them: a feature
+            that tells nothing on the unfolded attempts (where the brick lies, once the
+            lifts out of the board are folded) may be what separates the folded ones."""
+            if len(general.conditions) != 1:
+                return []
+            key = general.conditions[0]["key"]
+            return [
+                self._scorer.score((*general.conditions, *single.conditions), population)
+                for single in singles
+                if single.conditions[0]["key"] != key
+            ]
+
         for round_ in range(1 + COVERING_ROUNDS):
             found = self._found(tried, uncovered, failures, news, brief, member_ids)
             known = [*taken, *map(as_known, chosen)]
             fresh = self._select(
-                found, known, population, brief.min_purity, refuted, narrows_refuted
+                found, known, population, brief, refuted, narrows_refuted, within_refuted
             )
             if round_ and not fresh:
                 break
@@ -233,9 +247,10 @@ class InductionDrafter:
         found: list[Candidate],
         taken: Sequence[Known],
         population: Sequence[Case],
-        purity: float,
+        brief: Brief,
         refuted: Callable[[Candidate], bool],
         narrows_refuted: Callable[[Candidate, Candidate, Sequence[Known]], bool],
+        within_refuted: Callable[[Candidate], list[Candidate]],
     ) -> list[Candidate]:
         """For each outcome, the most general candidate that restates and over-widens no rule
         already chosen or served; or, where a narrower candidate is a real refinement of it
@@ -249,7 +264,11 @@ class InductionDrafter:
         if it is narrower and pure counting the folded attempts too (``narrows_refuted``).
         """
         chosen: list[Candidate] = []
-        ordered = sorted(found, key=lambda c: self._worth(c, purity))
+
+        def worth(candidate: Candidate) -> tuple[int, float, int, str]:
+            return self._worth(candidate, brief.min_purity)
+
+        ordered = sorted(found, key=worth)
         for failing in (True, False):
             side = [c for c in ordered if c.failing == failing]
             best = next((c for c in side if self._new(c, taken, population)), None)
@@ -257,11 +276,14 @@ class InductionDrafter:
                 general = best
                 spent = refuted(general)
                 if spent:
+                    options = {c.key: c for c in (*side, *within_refuted(general))}
                     best = next(
                         (
                             c
-                            for c in side
-                            if c is not general and narrows_refuted(c, general, taken)
+                            for c in sorted(options.values(), key=worth)
+                            if c is not general
+                            and c.n >= brief.min_support
+                            and narrows_refuted(c, general, taken)
                         ),
                         None,
                     )

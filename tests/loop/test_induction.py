@@ -247,8 +247,8 @@ def test_within_a_refuted_condition_the_folded_attempts_count() -> None:
     """Picks fail while dependencies are pending, but only from the table: the lifts out of
     the board that refuted "pick fails while pending" were folded into a principle, so on
     what the drafter sees "pending and from the table" matches just what the refuted rule
-    does, and "pending and upright" looks like the narrower law. Counting the folded lifts,
-    only the table one is narrower and pure."""
+    does (and "from the table" matches everything), while "pending and upright" looks like
+    the narrower law. Counting the folded lifts, only the table one is narrower and pure."""
     from service.loop.rules import fingerprint
 
     rng = random.Random(3)
@@ -257,8 +257,9 @@ def test_within_a_refuted_condition_the_folded_attempts_count() -> None:
         state = {"pending": rng.random() < 0.5, "where": where, "upright": rng.random() < 0.6}
         return Case(i, "pick", state, not (state["pending"] and where == "table"))
 
+    # Every lift out of the board is folded: on what the drafter sees, where the brick lies
+    # tells nothing.
     seen = [pick(i, "table") for i in range(80)]
-    seen += [c for c in (pick(100 + i, "board") for i in range(30)) if not c.state["pending"]]
     folded = [pick(200 + i, "board") for i in range(60)]
     general = {"key": "pending", "op": "eq", "value": True}
     drafted = [d for d in InductionDrafter().draft(brief(seen)) if d.when == general]
