@@ -384,6 +384,7 @@ def draft(
     known: Sequence[Known] = (),
     refuted: frozenset[str] = frozenset(),
     kept: Similarities | None = None,
+    aside: Sequence[Case] = (),
 ) -> Drafting:
     """Cluster the unexplained experiences and draft from the clusters with news in them.
 
@@ -391,7 +392,8 @@ def draft(
     resonance filter off, every cluster does. A cluster whose drafter fails keeps its news:
     ``retry_after`` says how far the next cycle's "since" may advance so it is tried again.
     ``kept``: the similarities of states earlier cycles clustered (only for vectors that are
-    a function of their state alone).
+    a function of their state alone). ``aside``: experiences folded in earlier cycles, for
+    the drafter to check conditions within refuted ones against (with those ``folded`` now).
     """
     pool = [s for s in experiences if s.case.id not in folded]
     if not settings.episodic or len(pool) < settings.cluster_min_size:
@@ -412,7 +414,8 @@ def draft(
         settings.cluster_min_size,
     )
     population = [s.case for s in pool]
-    aside = [s.case for s in experiences if s.case.id in folded] if refuted else []
+    if refuted:
+        aside = [*aside, *(s.case for s in experiences if s.case.id in folded)]
     drafts: list[Draft] = []
     used = 0
     known_prints = set(fingerprints)

@@ -118,6 +118,7 @@ def _decide(snapshot: Snapshot, drafter: Drafter) -> _Reading:
         snapshot.known,
         snapshot.refuted,
         None if embedder.centre else _similarities(snapshot.space_id, snapshot.config.embedder),
+        snapshot.aside,
     )
     return _Reading(
         snapshot=snapshot,

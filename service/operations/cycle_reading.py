@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -24,6 +24,8 @@ from service.repositories.rules import RuleRepository
 from service.schemas.space import SpaceConfig
 
 READ_LIMIT = 20_000
+# Folded experiences read for the drafter to check conditions within refuted ones against.
+FOLDED_LIMIT = 5_000
 
 
 def _case(row: CycleRow) -> Case:
@@ -80,6 +82,8 @@ class Snapshot:
     known: list[Known]
     rejudged: list[int]
     read_ms: float
+    # Folded earlier, of the actions refuted rules speak of: what refuted them may be there.
+    aside: list[Case] = field(default_factory=list)
 
 
 def read(session: Session, space: Space) -> Snapshot:
@@ -89,7 +93,17 @@ def read(session: Session, space: Space) -> Snapshot:
     # What a cycle attributes is what is served: hypotheses under test, active principles.
     held_rules = list(rules.served(space.id))
     oldest = min((r.attributed_through for r in held_rules), default=space.consolidated_through)
-    rows = ExperienceRepository(session).for_cycle(space.id, oldest, READ_LIMIT)
+    experiences = ExperienceRepository(session)
+    rows = experiences.for_cycle(space.id, oldest, READ_LIMIT)
+    refuted_actions = rules.refuted_actions(space.id)
+    # Folded rows newer than ``oldest`` are among ``rows`` already.
+    read_ids = {row.id for row in rows}
+    aside = [
+        _case(row)
+        for row in experiences.folded_for(space.id, refuted_actions, oldest, FOLDED_LIMIT)
+        if row.id not in read_ids
+    ]
+    aside += [_case(row) for row in rows if row.folded and row.action_type in refuted_actions]
     vectors: dict[str, bytes] = {}
     if embedder_for(config.embedder).stored:
         for row in rows:
@@ -115,6 +129,7 @@ def read(session: Session, space: Space) -> Snapshot:
         known=[Known(tuple(r.actions), r.when, r.expect) for r in held_rules],
         rejudged=[r.id for r in rows if r.rejudge],
         read_ms=(time.perf_counter() - started) * 1000,
+        aside=aside,
     )
 
 

@@ -123,6 +123,25 @@ class ExperienceRepository:
         ).all()
         return [CycleRow(*row) for row in reversed(rows)]
 
+    def folded_for(
+        self, space_id: int, actions: Collection[str], before: int, limit: int
+    ) -> list[CycleRow]:
+        """The newest folded experiences of these action types with ids up to ``before``."""
+        if not actions:
+            return []
+        rows = self.session.execute(
+            select(*_CYCLE_COLUMNS)
+            .where(
+                Experience.space_id == space_id,
+                Experience.folded.is_(True),
+                Experience.id <= before,
+                Experience.action_type.in_(sorted(actions)),
+            )
+            .order_by(Experience.id.desc())
+            .limit(limit)
+        ).all()
+        return [CycleRow(*row) for row in reversed(rows)]
+
     def store_embeddings(self, vectors: Mapping[int, bytes]) -> None:
         """Keep state vectors computed by a cycle, so no experience is embedded twice."""
         self.session.execute(

@@ -162,6 +162,13 @@ class RuleRepository:
         )
         return {str(fingerprint) for (fingerprint,) in rows}
 
+    def refuted_actions(self, space_id: int) -> set[str]:
+        """The action types refuted rules speak of."""
+        rows = self.session.execute(
+            select(Rule.actions).where(Rule.space_id == space_id, Rule.status == "refuted")
+        )
+        return {str(action) for (actions,) in rows for action in actions or ()}
+
     def add(self, rule: Rule) -> Rule:
         self.session.add(rule)
         self.session.flush()
