@@ -19,7 +19,7 @@ holds.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from itertools import combinations
 
 from scipy.special import betaincc
@@ -146,37 +146,25 @@ class InductionDrafter:
             return _fingerprint(action, candidate) in brief.refuted
 
         aside = self._population(brief.folded, action)
+        aside_failures = self._scorer.failures(aside) if aside else 0
 
-        def narrows_refuted(
-            candidate: Candidate, general: Candidate, taken: Sequence[Known]
-        ) -> bool:
-            """For a refuted ``general``: whether ``candidate`` is within it and narrower
-            counting the attempts folded into principles too, and still plausibly pure on
-            them all. The refutation's counter-examples may lie among the folded attempts:
-            on what the drafter sees, "pick from the table while its dependencies are
-            unmet" may match just what the refuted "pick while its dependencies are unmet"
-            does, and "and upright" look pure, when the folded lifts out of the board say
-            the opposite."""
-            if not within(candidate, general) or not self._new(candidate, taken, population):
-                return False
+        def whole(candidate: Candidate) -> Candidate:
+            """The candidate over the unfolded attempts followed by the folded ones."""
             if not aside:
-                return candidate.matched != general.matched
-            every = (1 << len(aside)) - 1
-            mine, wide = (
-                self._scorer.score(c.conditions, aside).matched if c.conditions else every
-                for c in (candidate, general)
+                return candidate
+            there = (
+                self._scorer.score(candidate.conditions, aside).matched
+                if candidate.conditions
+                else (1 << len(aside)) - 1
             )
-            if mine & wide != mine or (mine, candidate.matched) == (wide, general.matched):
-                return False
-            n = candidate.n + mine.bit_count()
-            failed = candidate.failed + (mine & self._scorer.failures(aside)).bit_count()
-            return _plausibly_pure(failed if candidate.failing else n - failed, n, brief.min_purity)
+            failed = candidate.failed + (there & aside_failures).bit_count()
+            return Candidate(candidate.conditions, candidate.matched | there << total, failed)
 
-        def within_refuted(general: Candidate) -> list[Candidate]:
-            """The narrowings of a refuted single condition by each condition on the
-            cluster's other features, whether or not the pair pool kept them: a feature
-            that tells nothing on the unfolded attempts (where the brick lies, once the
-            lifts out of the board are folded) may be what separates the folded ones."""
+        def extended(general: Candidate) -> list[Candidate]:
+            """A single condition narrowed by each condition on the cluster's other features,
+            whether or not the pair pool kept them: a feature that tells nothing on the
+            unfolded attempts (where the brick lies, once the lifts out of the board are
+            folded) may be what separates the folded ones."""
             if len(general.conditions) != 1:
                 return []
             key = general.conditions[0]["key"]
@@ -186,12 +174,34 @@ class InductionDrafter:
                 if single.conditions[0]["key"] != key
             ]
 
+        def narrowings(
+            general: Candidate, side: Sequence[Candidate], taken: Sequence[Known]
+        ) -> Iterator[Candidate]:
+            """For a refuted ``general``, the new conditions within it that are narrower and
+            plausibly pure counting the attempts folded into principles too, best first on
+            them all. The refutation's counter-examples may be among the folded attempts: on
+            what the drafter sees, "pick from the table while its dependencies are unmet" may
+            match just what the refuted "pick while its dependencies are unmet" does, and
+            "and upright" look pure, when the folded lifts out of the board say otherwise."""
+            wide = whole(general)
+            ranked: list[tuple[tuple[int, float, int, str], Candidate]] = []
+            for candidate in {c.key: c for c in (*side, *extended(general))}.values():
+                if candidate.n < brief.min_support or candidate.failing != general.failing:
+                    continue
+                mine = whole(candidate)
+                if mine.matched & wide.matched != mine.matched or mine.matched == wide.matched:
+                    continue
+                right = mine.failed if candidate.failing else mine.n - mine.failed
+                if _plausibly_pure(right, mine.n, brief.min_purity):
+                    ranked.append((self._worth(mine, brief.min_purity), candidate))
+            for _, candidate in sorted(ranked, key=lambda pair: pair[0]):
+                if self._new(candidate, taken, population):
+                    yield candidate
+
         for round_ in range(1 + COVERING_ROUNDS):
             found = self._found(tried, uncovered, failures, news, brief, member_ids)
             known = [*taken, *map(as_known, chosen)]
-            fresh = self._select(
-                found, known, population, brief, refuted, narrows_refuted, within_refuted
-            )
+            fresh = self._select(found, known, population, brief, refuted, narrowings)
             if round_ and not fresh:
                 break
             chosen = [c for c in chosen if not any(within(f, c) for f in fresh)] + fresh
@@ -249,8 +259,9 @@ class InductionDrafter:
         population: Sequence[Case],
         brief: Brief,
         refuted: Callable[[Candidate], bool],
-        narrows_refuted: Callable[[Candidate, Candidate, Sequence[Known]], bool],
-        within_refuted: Callable[[Candidate], list[Candidate]],
+        narrowings: Callable[
+            [Candidate, Sequence[Candidate], Sequence[Known]], Iterator[Candidate]
+        ],
     ) -> list[Candidate]:
         """For each outcome, the most general candidate that restates and over-widens no rule
         already chosen or served; or, where a narrower candidate is a real refinement of it
@@ -261,14 +272,10 @@ class InductionDrafter:
         search goes on among the conditions within it: the general one was found impure on
         evidence the drafter may no longer see (attempts since folded into other principles,
         or collected), so a narrower condition pure on what it sees now is worth a test,
-        if it is narrower and pure counting the folded attempts too (``narrows_refuted``).
+        if it is narrower and pure counting the folded attempts too (``narrowings``).
         """
         chosen: list[Candidate] = []
-
-        def worth(candidate: Candidate) -> tuple[int, float, int, str]:
-            return self._worth(candidate, brief.min_purity)
-
-        ordered = sorted(found, key=worth)
+        ordered = sorted(found, key=lambda c: self._worth(c, brief.min_purity))
         for failing in (True, False):
             side = [c for c in ordered if c.failing == failing]
             best = next((c for c in side if self._new(c, taken, population)), None)
@@ -276,17 +283,7 @@ class InductionDrafter:
                 general = best
                 spent = refuted(general)
                 if spent:
-                    options = {c.key: c for c in (*side, *within_refuted(general))}
-                    best = next(
-                        (
-                            c
-                            for c in sorted(options.values(), key=worth)
-                            if c is not general
-                            and c.n >= brief.min_support
-                            and narrows_refuted(c, general, taken)
-                        ),
-                        None,
-                    )
+                    best = next(narrowings(general, side, taken), None)
                 else:
                     best = next(
                         (c for c in side if self._refines(c, general, taken, population)), None
