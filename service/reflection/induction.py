@@ -12,8 +12,9 @@ or higher" at 100%, the difference all on layer 2). A condition that only restat
 already chosen (across the clusters of a cycle, and against the rules the space serves), or
 widens one to cases where it holds less often, is not drafted, so one law seen in several
 clusters becomes one rule. A condition verification has refuted is not drafted again; the
-search goes on among the conditions within it. Verification then decides whether a draft
-holds.
+search goes on among the conditions within it, judged on the attempts folded into principles
+as well, where the refutation's counter-examples may lie. Verification then decides whether a
+draft holds.
 """
 
 from __future__ import annotations
