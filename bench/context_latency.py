@@ -7,6 +7,9 @@ python -m bench.context_latency [--principles 100,1000,10000] [--experiences 100
 With --plot, the figure (context p50 and the /healthz floor against principles, a panel per
 number of experiences, a line per mix) is drawn from the rows at --out. With --plot-only, no
 server is started: the figure is drawn from the results file as it is.
+
+Each row times the one consolidation that judges the imported rules on every experience
+(`cycle_seconds`), and then a later one, after 200 more experiences (`later_cycle_seconds`).
 """
 
 from __future__ import annotations
@@ -26,6 +29,9 @@ import httpx
 from bench._http import Connection
 from bench._server import percentile, save_results, service
 from bench.rule_mix import MIXES, principles, state
+
+# The news a later cycle judges, after the first one has judged everything.
+LATER_EXPERIENCES = 200
 
 
 async def _timed_async(base_url: str, key: str, paths: list[str], n: int) -> list[list[float]]:
@@ -90,6 +96,21 @@ def measure(
     served = client.get(f"/v1/spaces/{space}/context", params=params).json()
     # The cycle tests the imported rules on the experiences: the tiers they are served in.
     tiers = client.get(f"/v1/spaces/{space}/stats").json()["tiers"]
+    # A later cycle, after one more batch of news, judges the rules on the news alone.
+    more = [
+        {
+            "client_id": f"later{i}",
+            "episode": f"later{i // 20}",
+            "action": {"type": "insert"},
+            "outcome": {"success": rng.random() < 0.5},
+            "symbolic_state": state(rng),
+        }
+        for i in range(LATER_EXPERIENCES)
+    ]
+    client.post(f"/v1/spaces/{space}/experiences", json={"experiences": more}).raise_for_status()
+    started = time.perf_counter()
+    client.post(f"/v1/spaces/{space}/consolidate").raise_for_status()
+    later = time.perf_counter() - started
     return {
         "mix": mix,
         "principles": count,
@@ -102,6 +123,7 @@ def measure(
         "served": len(served["principles"]),
         "tiers_after_cycle": tiers,
         "cycle_seconds": round(cycle, 2),
+        "later_cycle_seconds": round(later, 2),
         "load_average": round(os.getloadavg()[0], 2),
     }
 
