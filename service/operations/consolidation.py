@@ -183,8 +183,8 @@ def _apply_judgement(session: Session, reading: _Reading) -> dict[str, int]:
         if _served_fields(rule) != served:
             counts["served"] += 1
         if before is not None:
-            session.flush()
-            record_change(session, rule, _CHANGE[judged.verdict], None, before, now)
+            # The cycle marks the space's rules changed once, after all its writes.
+            record_change(session, rule, _CHANGE[judged.verdict], None, before, now, touch=False)
         if judged.fold:
             counts["folded"] += experiences.fold(snapshot.space_id, rule.id, judged.fold)
     return counts
@@ -241,7 +241,7 @@ def _store_drafts(session: Session, space: Space, reading: _Reading) -> int:
                 updated_at=now,
             )
         )
-        record_change(session, rule, "draft", None, None, now)
+        record_change(session, rule, "draft", None, None, now, touch=False)
         stored += 1
     return stored
 

@@ -182,7 +182,10 @@ def record_change(
     key_id: str | None,
     before: dict[str, Any] | None,
     at: datetime | None = None,
+    touch: bool = True,
 ) -> None:
+    """Keep a rule's change in its history and (unless ``touch`` is false: a caller that
+    records many changes touches the space once) mark the space's rules as changed."""
     after = None if change == "delete" else snapshot(rule)
     RuleHistoryRepository(session).add(
         RuleChange(
@@ -195,7 +198,8 @@ def record_change(
             at=at or utcnow(),
         )
     )
-    SpaceRepository(session).touch_rules(rule.space_id)
+    if touch:
+        SpaceRepository(session).touch_rules(rule.space_id)
 
 
 def row_values(space: Space, tier: str, body: RuleCreate, source: str) -> dict[str, Any]:
