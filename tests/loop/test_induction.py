@@ -273,7 +273,8 @@ def test_within_a_refuted_condition_the_folded_attempts_count() -> None:
 
     # Blind to the folded lifts, the drafter narrows to a condition they would refute.
     blind = avoided()
-    assert blind and all(table not in w.get("all", [w]) for w in blind)
+    assert blind
+    assert all(table not in w.get("all", [w]) for w in blind)
     assert any({"key": "upright", "op": "eq", "value": True} in w.get("all", []) for w in blind)
     # Counting them, it drafts the law itself.
     assert avoided(folded=folded) == [{"all": [general, table]}]
