@@ -28,7 +28,8 @@ import httpx
 
 from bench._http import Connection
 from bench._server import percentile, save_results, service
-from bench.rule_mix import MIXES, principles, state
+from bench.rule_mix import MIXES, filled_space, state
+from bench.rule_mix import experiences as recorded
 
 # The news a later cycle judges, after the first one has judged everything.
 LATER_EXPERIENCES = 200
@@ -63,27 +64,8 @@ def measure(
     client: httpx.Client, count: int, experiences: int, samples: int, mix: str = "equality"
 ) -> dict[str, Any]:
     space = f"c{count}-{experiences}-{mix}"
-    client.post("/v1/spaces", json={"name": space, "task": {"name": space}}).raise_for_status()
-    rules = principles(count, mix)
-    for start in range(0, len(rules), 5000):
-        client.post(
-            f"/v1/spaces/{space}/import", json={"principles": rules[start : start + 5000]}
-        ).raise_for_status()
     rng = random.Random(1)
-    for start in range(0, experiences, 1000):
-        batch = [
-            {
-                "client_id": f"e{start + i}",
-                "episode": str((start + i) // 20),
-                "action": {"type": "insert"},
-                "outcome": {"success": rng.random() < 0.5},
-                "symbolic_state": state(rng),
-            }
-            for i in range(min(1000, experiences - start))
-        ]
-        client.post(
-            f"/v1/spaces/{space}/experiences", json={"experiences": batch}
-        ).raise_for_status()
+    filled_space(client, space, count, mix, experiences, rng)
     asked = {**state(random.Random(2)), "slot": 7, "target_blocked_by_colors": ["r"]}
     params = {"action_type": "insert", "state": json.dumps(asked)}
     # Memory as a cycle leaves it; the scheduler is off, so no cycle runs while timing.
@@ -97,16 +79,7 @@ def measure(
     # The cycle tests the imported rules on the experiences: the tiers they are served in.
     tiers = client.get(f"/v1/spaces/{space}/stats").json()["tiers"]
     # A later cycle, after one more batch of news, judges the rules on the news alone.
-    more = [
-        {
-            "client_id": f"later{i}",
-            "episode": f"later{i // 20}",
-            "action": {"type": "insert"},
-            "outcome": {"success": rng.random() < 0.5},
-            "symbolic_state": state(rng),
-        }
-        for i in range(LATER_EXPERIENCES)
-    ]
+    more = recorded(rng, LATER_EXPERIENCES, "later")
     client.post(f"/v1/spaces/{space}/experiences", json={"experiences": more}).raise_for_status()
     started = time.perf_counter()
     client.post(f"/v1/spaces/{space}/consolidate").raise_for_status()

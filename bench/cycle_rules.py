@@ -22,7 +22,8 @@ from typing import Any
 from fastapi.testclient import TestClient
 
 from bench._server import migrated_settings, save_results
-from bench.rule_mix import MIXES, principles, state
+from bench.rule_mix import MIXES, filled_space
+from bench.rule_mix import experiences as recorded
 from service.app import create_app
 from service.db.engine import build_engine
 from service.db.session import Database
@@ -30,19 +31,6 @@ from service.operations.consolidation import run_cycle
 
 KEY = "pm_bench_" + "c" * 20
 SPACE = "rules"
-
-
-def _batch(rng: random.Random, prefix: str, n: int) -> list[dict[str, Any]]:
-    return [
-        {
-            "client_id": f"{prefix}-{i}",
-            "episode": f"{prefix}-{i // 20}",
-            "action": {"type": "insert"},
-            "outcome": {"success": rng.random() < 0.5},
-            "symbolic_state": state(rng),
-        }
-        for i in range(n)
-    ]
 
 
 def _row(kind: str, report: Any) -> dict[str, Any]:
@@ -65,23 +53,13 @@ def measure(count: int, experiences: int, mix: str, later: int, news: int) -> di
     rng = random.Random(1)
     with migrated_settings(KEY) as settings, TestClient(create_app(settings)) as client:
         client.headers["Authorization"] = f"Bearer {KEY}"
-        client.post("/v1/spaces", json={"name": SPACE, "task": {"name": SPACE}}).raise_for_status()
-        rules = principles(count, mix)
-        for start in range(0, len(rules), 5000):
-            client.post(
-                f"/v1/spaces/{SPACE}/import", json={"principles": rules[start : start + 5000]}
-            ).raise_for_status()
-        for start in range(0, experiences, 1000):
-            batch = _batch(rng, f"e{start}", min(1000, experiences - start))
-            client.post(
-                f"/v1/spaces/{SPACE}/experiences", json={"experiences": batch}
-            ).raise_for_status()
+        filled_space(client, SPACE, count, mix, experiences, rng)
         database = Database(build_engine(settings))
         cycles = [_row("first", run_cycle(database, SPACE, "bench"))]
         for n in range(later):
             client.post(
                 f"/v1/spaces/{SPACE}/experiences",
-                json={"experiences": _batch(rng, f"later{n}", news)},
+                json={"experiences": recorded(rng, news, f"later{n}-")},
             ).raise_for_status()
             cycles.append(_row(f"later {n + 1}", run_cycle(database, SPACE, "bench")))
         database.dispose()

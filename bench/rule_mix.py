@@ -74,3 +74,35 @@ def state(rng: random.Random) -> dict[str, Any]:
         )
         found[f"reading_{rng.randrange(KEYS)}"] = round(rng.random(), 3)
     return found
+
+
+def experiences(rng: random.Random, n: int, prefix: str = "e") -> list[dict[str, Any]]:
+    """``n`` inserts in states of this mix, with coin-flip outcomes, 20 to an episode."""
+    return [
+        {
+            "client_id": f"{prefix}{i}",
+            "episode": f"{prefix}{i // 20}",
+            "action": {"type": "insert"},
+            "outcome": {"success": rng.random() < 0.5},
+            "symbolic_state": state(rng),
+        }
+        for i in range(n)
+    ]
+
+
+def filled_space(
+    client: Any, space: str, count: int, mix: str, recorded: int, rng: random.Random
+) -> None:
+    """A new space with ``count`` principles of ``mix`` imported and ``recorded`` experiences
+    (``client``: an httpx or test client authorised to create spaces)."""
+    client.post("/v1/spaces", json={"name": space, "task": {"name": space}}).raise_for_status()
+    rules = principles(count, mix)
+    for start in range(0, len(rules), 5000):
+        client.post(
+            f"/v1/spaces/{space}/import", json={"principles": rules[start : start + 5000]}
+        ).raise_for_status()
+    for start in range(0, recorded, 1000):
+        batch = experiences(rng, min(1000, recorded - start), f"e{start}-")
+        client.post(
+            f"/v1/spaces/{space}/experiences", json={"experiences": batch}
+        ).raise_for_status()

@@ -300,24 +300,14 @@ class InductionDrafter:
         taken: Sequence[Known],
         population: Sequence[Case],
     ) -> bool:
-        return self._narrows(candidate, general, taken, population) and not restates(
-            candidate, as_known(general), self._scorer.failures(population)
-        )
-
-    def _narrows(
-        self,
-        candidate: Candidate,
-        general: Candidate,
-        taken: Sequence[Known],
-        population: Sequence[Case],
-    ) -> bool:
-        """Whether ``candidate`` is new and matches a proper subset of ``general``'s cases
-        with the same prediction (a candidate matching the same cases restates it)."""
+        """Whether ``candidate`` is new, matches a proper subset of ``general``'s cases with
+        the same prediction, and says something ``general`` does not."""
         return (
             candidate is not general
             and within(candidate, general)
             and candidate.matched != general.matched
             and self._new(candidate, taken, population)
+            and not restates(candidate, as_known(general), self._scorer.failures(population))
         )
 
     def _new(
