@@ -95,7 +95,7 @@ def read(session: Session, space: Space) -> Snapshot:
     oldest = min((r.attributed_through for r in held_rules), default=space.consolidated_through)
     experiences = ExperienceRepository(session)
     rows = experiences.for_cycle(space.id, oldest, READ_LIMIT)
-    refuted_actions = rules.refuted_actions(space.id)
+    refuted_prints, refuted_actions = rules.refuted(space.id)
     # Folded rows newer than ``oldest`` are among ``rows`` already.
     read_ids = {row.id for row in rows}
     aside = [
@@ -124,7 +124,7 @@ def read(session: Session, space: Space) -> Snapshot:
         folded={r.id for r in rows if r.folded},
         vectors=vectors,
         fingerprints=frozenset(rules.fingerprints(space.id)),
-        refuted=frozenset(rules.refuted_fingerprints(space.id)),
+        refuted=frozenset(refuted_prints),
         statements=list(rules.statements(space.id)),
         known=[Known(tuple(r.actions), r.when, r.expect) for r in held_rules],
         rejudged=[r.id for r in rows if r.rejudge],

@@ -156,18 +156,19 @@ class RuleRepository:
         )
         return {str(fingerprint): str(rule_id) for fingerprint, rule_id in rows}
 
-    def refuted_fingerprints(self, space_id: int) -> set[str]:
+    def refuted(self, space_id: int) -> tuple[set[str], set[str]]:
+        """The fingerprints of the space's refuted rules, and the action types they speak of."""
         rows = self.session.execute(
-            select(Rule.fingerprint).where(Rule.space_id == space_id, Rule.status == "refuted")
+            select(Rule.fingerprint, Rule.actions).where(
+                Rule.space_id == space_id, Rule.status == "refuted"
+            )
         )
-        return {str(fingerprint) for (fingerprint,) in rows}
-
-    def refuted_actions(self, space_id: int) -> set[str]:
-        """The action types refuted rules speak of."""
-        rows = self.session.execute(
-            select(Rule.actions).where(Rule.space_id == space_id, Rule.status == "refuted")
-        )
-        return {str(action) for (actions,) in rows for action in actions or ()}
+        fingerprints: set[str] = set()
+        actions: set[str] = set()
+        for fingerprint, spoken in rows:
+            fingerprints.add(str(fingerprint))
+            actions.update(str(action) for action in spoken or ())
+        return fingerprints, actions
 
     def add(self, rule: Rule) -> Rule:
         self.session.add(rule)

@@ -123,16 +123,21 @@ def served_types(api: Api, state: dict[str, Any]) -> list[str]:
     return [r["type"] for r in (*answer["principles"], *answer["hypotheses"])]
 
 
-def test_rules_that_contradict_each_other_are_not_served_side_by_side(api: Api) -> None:
-    api.space("stack")
-    prefer = {
+def up_to_layer_2(support: int) -> dict[str, Any]:
+    """A PREFER principle for places up to layer 2, with ``support`` observations."""
+    return {
         "type": "PREFER",
         "statement": "Place boxes up to layer 2.",
         "actions": ["place"],
         "when": {"key": "layer", "op": "le", "value": 2},
         "confidence": 0.9,
-        "support": 30,
+        "support": support,
     }
+
+
+def test_rules_that_contradict_each_other_are_not_served_side_by_side(api: Api) -> None:
+    api.space("stack")
+    prefer = up_to_layer_2(support=30)
     avoid = {
         "type": "AVOID",
         "statement": "Do not place heavy boxes from layer 2 up.",
@@ -157,14 +162,7 @@ def test_a_narrower_principle_is_the_exception_to_a_broad_opposite_one(api: Api)
     """The broad rule has far more support, but its record is mostly about other states: in
     the states the narrow principle speaks of, the narrow one's record is the evidence."""
     api.space("stack")
-    prefer = {
-        "type": "PREFER",
-        "statement": "Place boxes up to layer 2.",
-        "actions": ["place"],
-        "when": {"key": "layer", "op": "le", "value": 2},
-        "confidence": 0.9,
-        "support": 60,
-    }
+    prefer = up_to_layer_2(support=60)
     avoid = {
         "type": "AVOID",
         "statement": "Do not place a heavy box on the paint layer.",
