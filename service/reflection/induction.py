@@ -389,7 +389,10 @@ class InductionDrafter:
             return False
         rest = total - n
         if not candidate.conditions:
-            return tail(hits, n, 0.5) < alpha  # it fails more often than not, clearly
+            # It fails more often than not, clearly; or it has never once worked (a robot
+            # declaring a task done while it is not: tried a few times in a hundred
+            # episodes, it would otherwise need five failures before it is drafted).
+            return tail(hits, n, 0.5) < alpha or hits == n
         if rest == 0:
             return False  # the condition always holds here: say it without one
         rest_failed = total_failed - candidate.failed

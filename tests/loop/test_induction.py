@@ -117,6 +117,18 @@ def test_existing_rules_are_not_drafted_again() -> None:
     assert again == []
 
 
+def test_an_action_that_never_worked_is_drafted_after_a_few_attempts() -> None:
+    def done(i: int, success: bool) -> Case:
+        return Case(i, "done", {"remaining": ["red"]}, success)
+
+    drafts = InductionDrafter().draft(brief([done(i, False) for i in range(3)]))
+    assert [(d.type, d.actions, d.expect) for d in drafts] == [("AVOID", ("done",), "failure")]
+    assert not drafts[0].when
+    # Once it has worked, failing most of the time is not clear enough from four attempts.
+    mixed = [done(i, False) for i in range(3)] + [done(3, True)]
+    assert InductionDrafter().draft(brief(mixed)) == []
+
+
 def test_support_threshold() -> None:
     few = cases(4)
     assert InductionDrafter().draft(brief(few, min_support=5)) == []
