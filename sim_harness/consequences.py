@@ -11,7 +11,11 @@ it would report it (``caused_by``), so the service can judge actions on what cam
 - Taking a brick out of the board undoes its insert when the brick was in the way of one
   still missing (the robot sees that it covers the path into an empty slot): it went in too
   early, whether or not a blocked attempt named it first. A brick that blocked nothing was in
-  its right place: taking it out is the lift's doing, and its insert is not undone.
+  its right place: taking it out is the lift's doing, and its insert is not undone. When such a
+  brick goes back in before any other brick went in or came out, that insert undoes the lift:
+  the board is as it was before, and the steps were spent for nothing. (A lift that let
+  another brick out, one that covered a brick put in too early, changed the board meanwhile:
+  putting it back undoes nothing.)
 """
 
 from __future__ import annotations
@@ -24,10 +28,12 @@ from typing import Any
 @dataclass
 class Blame:
     """One episode's bookkeeping: the step (client id) that last picked and last inserted
-    each brick."""
+    each brick, and the lift out of the board, if any, since which the board is unchanged
+    (a brick that was in nobody's way)."""
 
     picked: dict[str, str] = field(default_factory=dict)
     inserted: dict[str, str] = field(default_factory=dict)
+    lifted: dict[str, str] = field(default_factory=dict)
 
     def causes(
         self, action_type: str, color: str, state: Mapping[str, Any], success: bool
@@ -53,24 +59,38 @@ class Blame:
     ) -> list[str]:
         """The client ids whose effect this step reverses: a brick put down unused undoes
         the pick that took it off the table; a brick taken out of the board while it blocked
-        the way of missing bricks (``in_the_way_of``) undoes the insert that put it there."""
+        the way of missing bricks (``in_the_way_of``) undoes the insert that put it there; a
+        brick inserted again after a lift that cleared nobody's way undoes that lift."""
         if action_type == "putdown" and success and color in self.picked:
             return [self.picked[color]]
+        if action_type == "insert" and success and color in self.lifted:
+            return [self.lifted[color]]
         lifted = action_type == "pick" and state.get("target_location") == "board"
         if lifted and success and in_the_way_of and color in self.inserted:
             return [self.inserted[color]]
         return []
 
     def note(
-        self, client_id: str, action_type: str, color: str, success: bool, from_board: bool
+        self,
+        client_id: str,
+        action_type: str,
+        color: str,
+        success: bool,
+        from_board: bool,
+        in_the_way_of: Sequence[str] = (),
     ) -> None:
         """Remember what this step did to its brick. Lifting a brick out of the board is done
-        to take it out, not to insert it: what becomes of it next is not that pick's doing."""
+        to take it out, not to insert it: what becomes of it next is not that pick's doing,
+        except that putting it back in undoes a lift that cleared nobody's way."""
         if not success:
             return
+        if action_type == "insert" or (action_type == "pick" and from_board):
+            self.lifted.clear()  # the board changed: no earlier lift is simply put back
         if action_type == "pick" and from_board:
             self.picked.pop(color, None)
             self.inserted.pop(color, None)
+            if not in_the_way_of:
+                self.lifted[color] = client_id
         elif action_type == "pick":
             self.picked[color] = client_id
         elif action_type == "insert":

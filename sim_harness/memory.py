@@ -288,7 +288,14 @@ class Recorded(Memory):
             caused_by = self._blame.causes(*facts)
             undoes = self._blame.undone(*facts, step.in_the_way_of)
         from_board = step.state.get("target_location") == "board"
-        self._blame.note(step.client_id, step.action_type, step.color, step.success, from_board)
+        self._blame.note(
+            step.client_id,
+            step.action_type,
+            step.color,
+            step.success,
+            from_board,
+            step.in_the_way_of,
+        )
         if not kept(step.client_id, self.share):
             return
         self._kept.add(step.client_id)

@@ -1,8 +1,8 @@
 """The `induction` drafter: offline, deterministic, no model.
 
 Per action type seen in the cluster it enumerates conditions on the cluster's features (`eq` per
-value, `empty`/`nonempty`/`contains` for lists, thresholds for numbers) and conjunctions of two
-of the most telling ones, scores each over every unfolded experience of that action (on their
+value, `empty`/`nonempty`/`contains` for lists, thresholds for numbers), conjunctions of two
+of the most telling ones, and the most telling impure pairs narrowed by a third, scores each over every unfolded experience of that action (on their
 eventual outcomes), and keeps the most general condition that separates the outcome: the one
 that matches the most attempts with an outcome pure enough, while the attempts it does not
 match behave differently. A narrower condition is drafted instead when it is a real
@@ -32,6 +32,8 @@ from service.reflection.candidates import Candidate, Scorer, conditions_for, fea
 from service.reflection.restatement import Known, as_known, overreaches, restates, within
 
 PAIR_POOL = 10
+# Impure pairs narrowed by a third condition.
+TRIPLE_BEAM = 5
 COVERING_ROUNDS = 3
 # How likely a draft's purity must be to reach the one promotion asks for.
 PLAUSIBLE = 0.2
@@ -129,7 +131,9 @@ class InductionDrafter:
         # independent chances).
         keys = {c.conditions[0]["key"] for c in singles}
         tried += [(c, ALPHA / max(1, len(keys))) for c in singles]
-        tried += self._pairs(singles, population, total_failed, brief)
+        pairs = self._pairs(singles, population, total_failed, brief)
+        tried += pairs
+        tried += self._triples([c for c, _ in pairs], singles, population, total_failed, brief)
         taken = self._taken_for(population, action, brief)
         failures = self._scorer.failures(population)
         # Covering: each outcome is searched for among the attempts that no rule predicting it
@@ -354,6 +358,43 @@ class InductionDrafter:
             (self._scorer.score((*left.conditions, *right.conditions), population), alpha)
             for left, right in pairs
         ]
+
+    def _triples(
+        self,
+        pairs: Sequence[Candidate],
+        singles: Sequence[Candidate],
+        population: Sequence[Case],
+        total_failed: int,
+        brief: Brief,
+    ) -> list[tuple[Candidate, float]]:
+        """The TRIPLE_BEAM pairs that shift the outcome most but are not pure enough, each
+        narrowed by every condition on a third feature: a law of three parts ("a lift out
+        of the board works when nothing is above the brick and it went in before its
+        dependencies") shows first as an impure pair. The bar is stricter again by the
+        number of triples tried."""
+        total = len(population)
+        base = total_failed / total
+
+        def shift(c: Candidate) -> float:
+            return min(tail(c.failed, c.n, base), tail(c.n - c.failed, c.n, 1 - base))
+
+        def pure(c: Candidate) -> bool:
+            return _plausibly_pure(c.failed if c.failing else c.n - c.failed, c.n, brief.min_purity)
+
+        beam = sorted((c for c in pairs if c.n >= brief.min_support and not pure(c)), key=shift)[
+            :TRIPLE_BEAM
+        ]
+        found: dict[tuple[object, ...], Candidate] = {}
+        for pair in beam:
+            keys = {c["key"] for c in pair.conditions}
+            for single in singles:
+                if single.conditions[0]["key"] in keys:
+                    continue
+                triple = self._scorer.score((*pair.conditions, *single.conditions), population)
+                if triple.n >= brief.min_support and triple.matched != pair.matched:
+                    found.setdefault(tuple(sorted(triple.key)), triple)
+        alpha = ALPHA / max(1, len(found))
+        return [(c, alpha) for c in found.values()]
 
     def _taken_for(self, population: Sequence[Case], action: str, brief: Brief) -> list[Known]:
         """What this cycle chose so far for this action, seeded with the served rules."""

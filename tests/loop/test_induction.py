@@ -290,3 +290,40 @@ def test_within_a_refuted_condition_the_folded_attempts_count() -> None:
     assert any({"key": "upright", "op": "eq", "value": True} in w.get("all", []) for w in blind)
     # Counting them, it drafts the law itself.
     assert avoided(folded=folded) == [{"all": [general, table]}]
+
+
+def test_a_law_of_three_parts_is_found_within_an_impure_pair() -> None:
+    """A lift out of the board works only when nothing is above the brick and it went in
+    before its dependencies (taking out one in its right place is undone later); a pick off
+    the table works when its dependencies are in. No pair is pure for the lifts."""
+    law = [
+        {"key": "where", "op": "eq", "value": "board"},
+        {"key": "blocked", "op": "eq", "value": False},
+        {"key": "pending", "op": "eq", "value": True},
+    ]
+
+    def population(seed: int) -> list[Case]:
+        rng = random.Random(seed)
+        made = []
+        for i in range(240):
+            board = rng.random() < 0.4
+            state = {
+                "where": "board" if board else "table",
+                "blocked": board and rng.random() < 0.4,
+                "pending": rng.random() < 0.5,
+                "colour": rng.choice(["red", "blue", "green"]),
+            }
+            works = (not state["blocked"] and state["pending"]) if board else not state["pending"]
+            made.append(Case(i, "pick", state, works))
+        return made
+
+    def found(seed: int) -> bool:
+        drafts = InductionDrafter().draft(brief(population(seed), limit=6))
+        wanted = sorted(map(canonical, law))
+        return any(
+            sorted(map(canonical, d.when.get("all", []))) == wanted
+            for d in drafts
+            if d.expect == "success"
+        )
+
+    assert sum(found(seed) for seed in range(6)) >= 5

@@ -60,3 +60,39 @@ def test_a_brick_taken_out_of_its_right_place_undoes_nothing() -> None:
     assert blame.undone("pick", "green", board, True, []) == []
     # A lift that did not happen undoes nothing either.
     assert blame.undone("pick", "green", board, False, ["red"]) == []
+
+
+def test_putting_back_a_brick_lifted_from_its_right_place_undoes_the_lift() -> None:
+    blame = Blame()
+    blame.note("s0", "insert", "green", True, False)
+    board = {"target_location": "board", "target_blocked_by_colors": []}
+    blame.note("s1", "pick", "green", True, True, [])
+    blame.note("s2", "putdown", "green", True, False)
+    blame.note("s3", "pick", "green", True, False)
+    upright = {"target_orientation": "upright", "target_blocked_by_colors": []}
+    # A failed insert reverses nothing; the one that puts it back reverses the lift.
+    assert blame.undone("insert", "green", upright, False) == []
+    assert blame.undone("insert", "green", upright, True) == ["s1"]
+    blame.note("s4", "insert", "green", True, False)
+    assert blame.undone("pick", "green", board, True, []) == []
+
+
+def test_putting_back_a_brick_lifted_out_of_the_way_undoes_nothing() -> None:
+    blame = Blame()
+    blame.note("s0", "insert", "green", True, False)
+    blame.note("s1", "pick", "green", True, True, ["red"])
+    upright = {"target_orientation": "upright", "target_blocked_by_colors": []}
+    # The lift let red in: inserting green again afterwards is the plan, not a reversal.
+    assert blame.undone("insert", "green", upright, True) == []
+
+
+def test_putting_back_a_brick_after_the_board_changed_undoes_nothing() -> None:
+    blame = Blame()
+    blame.note("s0", "insert", "green", True, False)
+    blame.note("s1", "insert", "red", True, False)
+    # Green covered red, which went in too early: green had to come out for red to.
+    blame.note("s2", "pick", "green", True, True, [])
+    blame.note("s3", "pick", "red", True, True, ["blue"])
+    blame.note("s4", "putdown", "red", True, False)
+    upright = {"target_orientation": "upright", "target_blocked_by_colors": []}
+    assert blame.undone("insert", "green", upright, True) == []
