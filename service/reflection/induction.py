@@ -1,20 +1,20 @@
 """The `induction` drafter: offline, deterministic, no model.
 
-Per action type seen in the cluster it enumerates conditions on the cluster's features (`eq` per
-value, `empty`/`nonempty`/`contains` for lists, thresholds for numbers), conjunctions of two
-of the most telling ones, and the most telling impure pairs narrowed by a third, scores each over every unfolded experience of that action (on their
-eventual outcomes), and keeps the most general condition that separates the outcome: the one
-that matches the most attempts with an outcome pure enough, while the attempts it does not
-match behave differently. A narrower condition is drafted instead when it is a real
-refinement: the attempts the general one matches and it does not are significantly less pure
-(the general rule "heavy boxes fail on layer 2 or higher" at 90%, the narrow one "on layer 3
-or higher" at 100%, the difference all on layer 2). A condition that only restates one
-already chosen (across the clusters of a cycle, and against the rules the space serves), or
-widens one to cases where it holds less often, is not drafted, so one law seen in several
-clusters becomes one rule. A condition verification has refuted is not drafted again; the
-search goes on among the conditions within it, judged on the attempts folded into principles
-as well, where the refutation's counter-examples may lie. Verification then decides whether a
-draft holds.
+Per action type seen in the cluster it enumerates conditions on the cluster's features (`eq`
+per value, `empty`/`nonempty`/`contains` for lists, thresholds for numbers), conjunctions of
+two of the most telling ones, and the most telling impure pairs narrowed by a third; it scores
+each over every unfolded experience of that action (on their eventual outcomes), and keeps the
+most general condition that separates the outcome: the one that matches the most attempts with
+an outcome pure enough, while the attempts it does not match behave differently. A narrower
+condition is drafted instead when it is a real refinement: the attempts the general one matches
+and it does not are significantly less pure (the general rule "heavy boxes fail on layer 2 or
+higher" at 90%, the narrow one "on layer 3 or higher" at 100%, the difference all on layer 2).
+A condition that only restates one already chosen (across the clusters of a cycle, and against
+the rules the space serves), or widens one to cases where it holds less often, is not drafted,
+so one law seen in several clusters becomes one rule. A condition verification has refuted is
+not drafted again; the search goes on among the conditions within it, judged on the attempts
+folded into principles as well, where the refutation's counter-examples may lie. Verification
+then decides whether a draft holds.
 """
 
 from __future__ import annotations
