@@ -66,6 +66,13 @@ def _fingerprint(action: str, candidate: Candidate) -> str:
     return fingerprint(kind, (action,), candidate.when, expect)
 
 
+def _shift(candidate: Candidate, base: float) -> float:
+    """How unlikely the candidate's outcome is at the action's failure rate ``base``, the
+    more unusual side of it (smaller: the condition shifts the outcome more)."""
+    n, failed = candidate.n, candidate.failed
+    return min(tail(failed, n, base), tail(n - failed, n, 1 - base))
+
+
 def _plausibly_pure(right: int, n: int, purity: float) -> bool:
     """Whether a condition right ``right`` times in ``n`` may well be right at least ``purity``
     of the time: a draft only has to be plausible (90% laws seen 4 times in 5 are drafted),
@@ -346,7 +353,7 @@ class InductionDrafter:
         base = total_failed / total
         pool = sorted(
             (c for c in singles if brief.min_support <= c.n < total),
-            key=lambda c: min(tail(c.failed, c.n, base), tail(c.n - c.failed, c.n, 1 - base)),
+            key=lambda c: _shift(c, base),
         )[:PAIR_POOL]
         pairs = [
             (a, b)
@@ -372,18 +379,15 @@ class InductionDrafter:
         of the board works when nothing is above the brick and it went in before its
         dependencies") shows first as an impure pair. The bar is stricter again by the
         number of triples tried."""
-        total = len(population)
-        base = total_failed / total
-
-        def shift(c: Candidate) -> float:
-            return min(tail(c.failed, c.n, base), tail(c.n - c.failed, c.n, 1 - base))
+        base = total_failed / len(population)
 
         def pure(c: Candidate) -> bool:
             return _plausibly_pure(c.failed if c.failing else c.n - c.failed, c.n, brief.min_purity)
 
-        beam = sorted((c for c in pairs if c.n >= brief.min_support and not pure(c)), key=shift)[
-            :TRIPLE_BEAM
-        ]
+        beam = sorted(
+            (c for c in pairs if c.n >= brief.min_support and not pure(c)),
+            key=lambda c: _shift(c, base),
+        )[:TRIPLE_BEAM]
         found: dict[tuple[object, ...], Candidate] = {}
         for pair in beam:
             keys = {c["key"] for c in pair.conditions}
