@@ -29,11 +29,12 @@ from typing import Any
 class Blame:
     """One episode's bookkeeping: the step (client id) that last picked and last inserted
     each brick, and the lift out of the board, if any, since which the board is unchanged
-    (a brick that was in nobody's way)."""
+    (a brick that was in nobody's way): (brick, client id). Any later change to the board
+    ends it, so there is at most one."""
 
     picked: dict[str, str] = field(default_factory=dict)
     inserted: dict[str, str] = field(default_factory=dict)
-    lifted: dict[str, str] = field(default_factory=dict)
+    lifted: tuple[str, str] | None = None
 
     def causes(
         self, action_type: str, color: str, state: Mapping[str, Any], success: bool
@@ -63,8 +64,8 @@ class Blame:
         brick inserted again after a lift that cleared nobody's way undoes that lift."""
         if action_type == "putdown" and success and color in self.picked:
             return [self.picked[color]]
-        if action_type == "insert" and success and color in self.lifted:
-            return [self.lifted[color]]
+        if action_type == "insert" and success and self.lifted and self.lifted[0] == color:
+            return [self.lifted[1]]
         lifted = action_type == "pick" and state.get("target_location") == "board"
         if lifted and success and in_the_way_of and color in self.inserted:
             return [self.inserted[color]]
@@ -85,12 +86,12 @@ class Blame:
         if not success:
             return
         if action_type == "insert" or (action_type == "pick" and from_board):
-            self.lifted.clear()  # the board changed: no earlier lift is simply put back
+            self.lifted = None  # the board changed: no earlier lift is simply put back
         if action_type == "pick" and from_board:
             self.picked.pop(color, None)
             self.inserted.pop(color, None)
             if not in_the_way_of:
-                self.lifted[color] = client_id
+                self.lifted = (color, client_id)
         elif action_type == "pick":
             self.picked[color] = client_id
         elif action_type == "insert":
