@@ -14,49 +14,36 @@ the rules the space serves), or widens one to cases where it holds less often, i
 so one law seen in several clusters becomes one rule. A condition verification has refuted is
 not drafted again; the search goes on among the conditions within it, judged on the attempts
 folded into principles as well, where the refutation's counter-examples may lie. Verification
-then decides whether a draft holds.
+then decides whether a draft holds. (The conjunctions tried: `conjunctions.py`; what a
+condition must show to be drafted, and how candidates rank: `separation.py`.)
 """
 
 from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from itertools import combinations
-
-from scipy.special import betaincc
 
 from service.loop.rules import fingerprint, statement_key
 from service.reflection import wording
 from service.reflection.base import Brief, Case, Draft, Usage
-from service.reflection.candidates import Candidate, Scorer, conditions_for, features, tail
+from service.reflection.candidates import Candidate, Scorer, conditions_for, features
+from service.reflection.conjunctions import pairs, triples
 from service.reflection.restatement import Known, as_known, overreaches, restates, within
+from service.reflection.separation import (
+    ALPHA,
+    accepts,
+    generality,
+    plausibly_pure,
+    right,
+    worth,
+)
 
-PAIR_POOL = 10
-# Impure pairs narrowed by a third condition.
-TRIPLE_BEAM = 5
 COVERING_ROUNDS = 3
-# How likely a draft's purity must be to reach the one promotion asks for.
-PLAUSIBLE = 0.2
-# The attempts a condition leaves out must differ from those it matches by this much.
-SEPARATION = 0.25
 # Only the unusual outcome of an action is news: a PREFER speaks of an action that fails at
 # least this often (an action that usually works succeeding tells nothing new).
 NEWS = 0.5
-# One-sided binomial tests: how unlikely the matched failures (or successes) are by chance.
-ALPHA = 0.05
 # Served rules a candidate is compared with, per action (the most recent ones).
 KNOWN_PER_ACTION = 200
-_SPECIFICITY = {
-    "empty": 0,
-    "nonempty": 0,
-    "exists": 0,
-    "eq": 1,
-    "ne": 2,
-    "le": 1,
-    "ge": 1,
-    "in": 2,
-    "contains": 2,
-}
 
 
 def _fingerprint(action: str, candidate: Candidate) -> str:
@@ -64,20 +51,6 @@ def _fingerprint(action: str, candidate: Candidate) -> str:
     expect = "failure" if candidate.failing else "success"
     kind = wording.kind(candidate.conditions, candidate.failing)
     return fingerprint(kind, (action,), candidate.when, expect)
-
-
-def _shift(candidate: Candidate, base: float) -> float:
-    """How unlikely the candidate's outcome is at the action's failure rate ``base``, the
-    more unusual side of it (smaller: the condition shifts the outcome more)."""
-    n, failed = candidate.n, candidate.failed
-    return min(tail(failed, n, base), tail(n - failed, n, 1 - base))
-
-
-def _plausibly_pure(right: int, n: int, purity: float) -> bool:
-    """Whether a condition right ``right`` times in ``n`` may well be right at least ``purity``
-    of the time: a draft only has to be plausible (90% laws seen 4 times in 5 are drafted),
-    verification decides; one clearly below it (72 in 100) is not drafted."""
-    return n > 0 and float(betaincc(right + 0.5, n - right + 0.5, purity)) >= PLAUSIBLE
 
 
 class InductionDrafter:
@@ -138,9 +111,11 @@ class InductionDrafter:
         # independent chances).
         keys = {c.conditions[0]["key"] for c in singles}
         tried += [(c, ALPHA / max(1, len(keys))) for c in singles]
-        pairs = self._pairs(singles, population, total_failed, brief)
-        tried += pairs
-        tried += self._triples([c for c, _ in pairs], singles, population, total_failed, brief)
+        tried_pairs = pairs(self._scorer, singles, population, total_failed, brief)
+        tried += tried_pairs
+        tried += triples(
+            self._scorer, [c for c, _ in tried_pairs], singles, population, total_failed, brief
+        )
         taken = self._taken_for(population, action, brief)
         failures = self._scorer.failures(population)
         # Covering: each outcome is searched for among the attempts that no rule predicting it
@@ -203,9 +178,9 @@ class InductionDrafter:
                 mine = whole(candidate)
                 if mine.matched & wide.matched != mine.matched or mine.matched == wide.matched:
                     continue
-                right = mine.failed if candidate.failing else mine.n - mine.failed
-                if _plausibly_pure(right, mine.n, brief.min_purity):
-                    ranked.append((self._worth(mine, brief.min_purity), candidate))
+                agreed = mine.failed if candidate.failing else mine.n - mine.failed
+                if plausibly_pure(agreed, mine.n, brief.min_purity):
+                    ranked.append((worth(mine, brief.min_purity), candidate))
             for _, candidate in sorted(ranked, key=lambda pair: pair[0]):
                 if self._new(candidate, taken, population):
                     yield candidate
@@ -220,7 +195,7 @@ class InductionDrafter:
             explained += map(as_known, fresh)
             for other in explained:
                 uncovered[other.failing] &= ~other.matched
-        chosen = sorted(chosen, key=self._generality)[: brief.limit]
+        chosen = sorted(chosen, key=generality)[: brief.limit]
         drafts = []
         for candidate in chosen:
             # Its base: the attempts outside its condition that no other rule explains.
@@ -253,14 +228,13 @@ class InductionDrafter:
             for candidate, alpha in tried:
                 if candidate.failing != failing:
                     continue
-                right = candidate.failed if failing else candidate.n - candidate.failed
-                if not _plausibly_pure(right, candidate.n, brief.min_purity):
+                if not plausibly_pure(right(candidate), candidate.n, brief.min_purity):
                     continue
                 if not candidate.matched & member_ids & rest:
                     continue
                 inside = candidate.matched & rest
                 narrowed = Candidate(candidate.conditions, inside, (inside & failures).bit_count())
-                if narrowed.failing == failing and self._accepts(narrowed, n, failed, brief, alpha):
+                if narrowed.failing == failing and accepts(narrowed, n, failed, brief, alpha):
                     found.append(candidate)
         return found
 
@@ -287,7 +261,7 @@ class InductionDrafter:
         if it is narrower and pure counting the folded attempts too (``narrowings``).
         """
         chosen: list[Candidate] = []
-        ordered = sorted(found, key=lambda c: self._worth(c, brief.min_purity))
+        ordered = sorted(found, key=lambda c: worth(c, brief.min_purity))
         for failing in (True, False):
             side = [c for c in ordered if c.failing == failing]
             best = next((c for c in side if self._new(c, taken, population)), None)
@@ -339,67 +313,6 @@ class InductionDrafter:
                 found.append(self._scorer.score((condition,), population))
         return list({c.key: c for c in found}.values())
 
-    def _pairs(
-        self,
-        singles: Sequence[Candidate],
-        population: Sequence[Case],
-        total_failed: int,
-        brief: Brief,
-    ) -> list[tuple[Candidate, float]]:
-        """Conjunctions of the conditions that shift the outcome most against the base rate,
-        tried whether or not a single condition was pure (a law may need two), each with the
-        stricter bar (Bonferroni) that trying many of them calls for."""
-        total = len(population)
-        base = total_failed / total
-        pool = sorted(
-            (c for c in singles if brief.min_support <= c.n < total),
-            key=lambda c: _shift(c, base),
-        )[:PAIR_POOL]
-        pairs = [
-            (a, b)
-            for a, b in combinations(pool, 2)
-            if a.conditions[0]["key"] != b.conditions[0]["key"]
-        ]
-        alpha = ALPHA / max(1, len(pairs))
-        return [
-            (self._scorer.score((*left.conditions, *right.conditions), population), alpha)
-            for left, right in pairs
-        ]
-
-    def _triples(
-        self,
-        pairs: Sequence[Candidate],
-        singles: Sequence[Candidate],
-        population: Sequence[Case],
-        total_failed: int,
-        brief: Brief,
-    ) -> list[tuple[Candidate, float]]:
-        """The TRIPLE_BEAM pairs that shift the outcome most but are not pure enough, each
-        narrowed by every condition on a third feature: a law of three parts ("a lift out
-        of the board works when nothing is above the brick and it went in before its
-        dependencies") shows first as an impure pair. The bar is stricter again by the
-        number of triples tried."""
-        base = total_failed / len(population)
-
-        def pure(c: Candidate) -> bool:
-            return _plausibly_pure(c.failed if c.failing else c.n - c.failed, c.n, brief.min_purity)
-
-        beam = sorted(
-            (c for c in pairs if c.n >= brief.min_support and not pure(c)),
-            key=lambda c: _shift(c, base),
-        )[:TRIPLE_BEAM]
-        found: dict[tuple[object, ...], Candidate] = {}
-        for pair in beam:
-            keys = {c["key"] for c in pair.conditions}
-            for single in singles:
-                if single.conditions[0]["key"] in keys:
-                    continue
-                triple = self._scorer.score((*pair.conditions, *single.conditions), population)
-                if triple.n >= brief.min_support and triple.matched != pair.matched:
-                    found.setdefault(tuple(sorted(triple.key)), triple)
-        alpha = ALPHA / max(1, len(found))
-        return [(c, alpha) for c in found.values()]
-
     def _taken_for(self, population: Sequence[Case], action: str, brief: Brief) -> list[Known]:
         """What this cycle chose so far for this action, seeded with the served rules."""
         key = (id(population), action)
@@ -420,50 +333,6 @@ class InductionDrafter:
                 taken.append(Known(matched, failing, n, n - failed if failing else failed))
             self._taken[key] = taken
         return taken
-
-    @staticmethod
-    def _accepts(
-        candidate: Candidate, total: int, total_failed: int, brief: Brief, alpha: float = ALPHA
-    ) -> bool:
-        n = candidate.n
-        if n < brief.min_support:
-            return False
-        failing = candidate.failing
-        hits = candidate.failed if failing else n - candidate.failed
-        if not _plausibly_pure(hits, n, brief.min_purity):
-            return False
-        rest = total - n
-        if not candidate.conditions:
-            # It fails more often than not, clearly; or it has never once worked (a robot
-            # declaring a task done while it is not: tried a few times in a hundred
-            # episodes, it would otherwise need five failures before it is drafted).
-            return tail(hits, n, 0.5) < alpha or hits == n
-        if rest == 0:
-            return False  # the condition always holds here: say it without one
-        rest_failed = total_failed - candidate.failed
-        rest_hits = rest_failed if failing else rest - rest_failed
-        if rest_hits / rest > candidate.purity - SEPARATION:
-            return False
-        # Against the attempts it leaves out (their rate smoothed by half an attempt each way):
-        # how unlikely its outcome is if the condition made no difference.
-        return tail(hits, n, (rest_hits + 0.5) / (rest + 1)) < alpha
-
-    @staticmethod
-    def _worth(candidate: Candidate, purity: float) -> tuple[int, float, int, str]:
-        """Fewer conditions first; then the more attempts it is likely right about (attempts
-        matched times the chance its purity reaches ``purity``), so a threshold that already
-        let one counter-example in does not win by a case over one that let none in."""
-        n = candidate.n
-        right = candidate.failed if candidate.failing else n - candidate.failed
-        likely = n * float(betaincc(right + 0.5, n - right + 0.5, purity)) if n else 0.0
-        order = InductionDrafter._generality(candidate)
-        return (order[0], -round(likely, 9), order[2], order[3])
-
-    @staticmethod
-    def _generality(candidate: Candidate) -> tuple[int, int, int, str]:
-        specificity = sum(_SPECIFICITY.get(c["op"], 3) for c in candidate.conditions)
-        keys = ",".join(str(c["key"]) for c in candidate.conditions)
-        return (len(candidate.conditions), -candidate.n, specificity, keys)
 
     @staticmethod
     def _write(
