@@ -330,8 +330,28 @@ class Scorer:
 
     def predicate(self, population: Sequence[Case], when: Mapping[str, Any]) -> int:
         """The population's cases any predicate matches, as a bitset (not cached)."""
+        return packed(self._mask(population, when))
+
+    def _mask(self, population: Sequence[Case], when: Mapping[str, Any]) -> NDArray[np.bool_]:
+        """A single condition sees only its key's value, so it is tested once per group of
+        the population's values there; ``all``, ``any`` and ``not`` combine their parts'
+        masks."""
+        if not when:
+            return np.ones(len(population), np.bool_)
+        if "all" in when:
+            mask = np.ones(len(population), np.bool_)
+            for part in when["all"]:
+                mask &= self._mask(population, part)
+            return mask
+        if "any" in when:
+            mask = np.zeros(len(population), np.bool_)
+            for part in when["any"]:
+                mask |= self._mask(population, part)
+            return mask
+        if "not" in when:
+            return ~self._mask(population, when["not"])
         test: Matcher = compile_predicate(dict(when))
-        return packed(np.fromiter((test(c.state) for c in population), np.bool_, len(population)))
+        return self.groups(population, when["key"]).mask(test)
 
     def score(
         self, conditions: tuple[dict[str, Any], ...], population: Sequence[Case]
