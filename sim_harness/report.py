@@ -134,6 +134,81 @@ def headroom(results: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+# How the brick task's failure kinds read in the waste table.
+WASTE_LABELS = {
+    "insert_blocked": "blocked insert",
+    "insert_turned": "lying insert",
+    "insert_unseated": "unseated insert",
+    "pick_no_progress": "blocked lift",
+    "reorient_already_oriented": "needless reorient",
+    "done_not_finished": "premature done",
+}
+# A failure kind is a column once some row wastes this many actions an episode on it.
+WASTE_SHOWN = 0.3
+
+
+def waste(results: Sequence[dict[str, Any]], level: str) -> str:
+    """Wasted actions per episode at ``level``, by failure kind, with mean steps and success
+    (empty when the results carry no failure counts)."""
+    rows = [r for r in results if r["difficulty"] == level and r.get("failures") is not None]
+    if not rows:
+        return ""
+    kinds = sorted({k for r in rows for k, v in r["failures"].items() if v >= WASTE_SHOWN})
+    head = [WASTE_LABELS.get(k, k) for k in kinds]
+    lines = [
+        f"| {level}: condition | " + " | ".join(head) + " | steps | success |",
+        "|" + " --- |" * (len(kinds) + 3),
+    ]
+    for r in _ordered(rows):
+        cells = [f"{r['failures'].get(k, 0):.2f}" for k in kinds]
+        cells += [f"{r['mean_steps']:.1f}", f"{100 * r['success_rate']:.0f}%"]
+        lines.append(f"| {label(r['condition'])} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def halves(results: Sequence[dict[str, Any]]) -> str:
+    """Success in the first and the second half of each level's episodes, and the share of
+    decisions spent on probes (empty without curves of at least two episodes)."""
+    levels = [lv for lv in LEVELS if any(r["difficulty"] == lv for r in results)]
+    by = {(r["difficulty"], r["condition"]): r for r in results}
+    lengths = {len(r.get("curve") or ()) for r in results}
+    if not levels or min(lengths) < 2 or len(lengths) != 1:
+        return ""
+    n = lengths.pop()
+    middle = n // 2
+    spans = f"1-{middle}", f"{middle + 1}-{n}"
+    head = [f"{lv} {span}" for lv in levels for span in spans]
+    lines = [
+        "| condition | " + " | ".join(head) + " | probes, " + " / ".join(levels) + " |",
+        "|" + " --- |" * (len(head) + 2),
+    ]
+    conditions = list(dict.fromkeys(r["condition"] for r in _ordered(results)))
+    for condition in conditions:
+        cells = []
+        shares = []
+        for level in levels:
+            result = by.get((level, condition))
+            if result is None:
+                cells += ["-", "-"]
+                shares.append("-")
+                continue
+            values = [point["success"] for point in result["curve"]]
+            for part in (values[:middle], values[middle:]):
+                cells.append(f"{100 * statistics.fmean(part):.0f}%")
+            share = result.get("probe_share")
+            shares.append(f"{100 * share:.1f}%" if share else "-")
+        probes = " / ".join(shares) if any(s != "-" for s in shares) else "-"
+        lines.append(f"| {label(condition)} | " + " | ".join(cells) + f" | {probes} |")
+    return "\n".join(lines)
+
+
+def _ordered(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The results in their order, the upper bound last."""
+    return [r for r in results if r["condition"] != CEILING] + [
+        r for r in results if r["condition"] == CEILING
+    ]
+
+
 def merge(runs: Sequence[Sequence[dict[str, Any]]]) -> list[dict[str, Any]]:
     """Cells of several seeds merged per (difficulty, condition): success averaged, with its
     spread over seeds, and the curves averaged episode by episode."""

@@ -7,7 +7,7 @@ from typing import Any
 
 import matplotlib
 
-from sim_harness.report import _learning, headroom, table, write_plots
+from sim_harness.report import _learning, halves, headroom, table, waste, write_plots
 
 matplotlib.use("Agg")
 
@@ -66,3 +66,24 @@ def test_identical_curves_are_drawn_once_and_the_references_as_bands(tmp_path: P
                       "physmem (75%)"]  # fmt: skip
     written = write_plots(RUN, tmp_path, "run")
     assert [p.name for p in written] == ["run-learning.png", "run-scaling.png"]
+
+
+def test_the_halves_show_when_a_row_learns() -> None:
+    lines = halves(RUN).splitlines()
+    assert lines[0] == "| condition | medium 1-20 | medium 21-40 | probes, medium |"
+    assert "| PhysMem (full) | 75% | 75% | - |" in lines
+    late = _cell("physmem", "medium", [False] * 20 + [True] * 20, 3)
+    late["probe_share"] = 0.012
+    assert "| PhysMem (full) | 0% | 100% | 1.2% |" in halves([late])
+
+
+def test_waste_counts_the_kinds_some_row_wastes_actions_on() -> None:
+    rows = [dict(c) for c in RUN]
+    for row, blocked in zip(rows, (4.9, 0.7, 4.9, 0.5), strict=True):
+        row["failures"] = {"insert_blocked": blocked, "done_not_finished": 0.01}
+        row["mean_steps"] = 20.0 - blocked
+    lines = waste(rows, "medium").splitlines()
+    assert lines[0] == "| medium: condition | blocked insert | steps | success |"
+    assert lines[-1] == "| Oracle rules (upper bound) | 0.50 | 19.5 | 90% |"
+    assert waste(rows, "hard") == ""
+    assert waste(RUN, "medium") == ""
