@@ -58,7 +58,9 @@ class _Rules:
         cls, session: Session, space: SpaceHead, wanted: set[str], cache: ServedCache
     ) -> _Rules:
         snapshot = cache.get(session, space)
-        by_id = {r.id: r.view for r in snapshot.rules}
+        # Only the rules the request names: a dict of every served rule costs O(rules).
+        served = snapshot.by_id
+        by_id = {rid: served[rid].view for rid in wanted if rid in served}
         missing = wanted - by_id.keys()
         if missing:
             by_id.update({r.id: view(r) for r in RuleRepository(session).by_ids(space.id, missing)})
@@ -357,9 +359,11 @@ def _reinforce(
         # No rules revision bump: served snapshots catch up on importance by the clock
         # (service.operations.served.VITALS_EPISODES).
         session.execute(update(Rule), first, execution_options={"synchronize_session": False})
+    # The ids are this space's principles (``reinforcement_state``): by primary key alone, as
+    # with the space in the WHERE clause SQLite walks every rule of the space.
     session.execute(
         update(Rule)
-        .where(Rule.space_id == space.id, Rule.id.in_([rid for rid, *_ in state]))
+        .where(Rule.id.in_([rid for rid, *_ in state]))
         .values(reinforcements=Rule.reinforcements + 1)
         .execution_options(synchronize_session=False)
     )

@@ -128,12 +128,23 @@ class RuleRepository:
     def reinforcement_state(
         self, space_id: int, ids: Collection[str]
     ) -> list[tuple[str, float, int, bool]]:
+        # By primary key alone: with the space and tier in the WHERE clause SQLite walks the
+        # (space, tier, status) index, every principle of the space, for each request.
         rows = self.session.execute(
-            select(Rule.id, Rule.importance, Rule.reinforced_episode, Rule.pinned).where(
-                Rule.space_id == space_id, Rule.id.in_(ids), Rule.tier == "principle"
-            )
+            select(
+                Rule.id,
+                Rule.importance,
+                Rule.reinforced_episode,
+                Rule.pinned,
+                Rule.space_id,
+                Rule.tier,
+            ).where(Rule.id.in_(ids))
         )
-        return [(str(i), float(imp), int(r), bool(p)) for i, imp, r, p in rows]
+        return [
+            (str(i), float(imp), int(r), bool(p))
+            for i, imp, r, p, space, tier in rows
+            if space == space_id and tier == "principle"
+        ]
 
     def existing_ids(self, ids: Collection[str]) -> set[str]:
         if not ids:
