@@ -70,9 +70,7 @@ def token_ratios(results: Sequence[dict[str, Any]]) -> None:
 def table(results: Sequence[dict[str, Any]]) -> str:
     token_ratios(results)
     levels = [lv for lv in LEVELS if any(r["difficulty"] == lv for r in results)]
-    conditions = list(dict.fromkeys(r["condition"] for r in results))
-    if CEILING in conditions:  # the upper bound is the last row
-        conditions = [c for c in conditions if c != CEILING] + [CEILING]
+    conditions = _row_order(results)
     by = {(r["difficulty"], r["condition"]): r for r in results}
     head = "| condition | " + " | ".join(f"{lv} ours (paper)" for lv in levels)
     head += " | tokens ours (paper) |"
@@ -159,7 +157,8 @@ def waste(results: Sequence[dict[str, Any]], level: str) -> str:
         f"| {level}: condition | " + " | ".join(head) + " | steps | success |",
         "|" + " --- |" * (len(kinds) + 3),
     ]
-    for r in _ordered(rows):
+    by = {r["condition"]: r for r in rows}
+    for r in (by[c] for c in _row_order(rows)):
         cells = [f"{r['failures'].get(k, 0):.2f}" for k in kinds]
         cells += [f"{r['mean_steps']:.1f}", f"{100 * r['success_rate']:.0f}%"]
         lines.append(f"| {label(r['condition'])} | " + " | ".join(cells) + " |")
@@ -182,8 +181,7 @@ def halves(results: Sequence[dict[str, Any]]) -> str:
         "| condition | " + " | ".join(head) + " | probes, " + " / ".join(levels) + " |",
         "|" + " --- |" * (len(head) + 2),
     ]
-    conditions = list(dict.fromkeys(r["condition"] for r in _ordered(results)))
-    for condition in conditions:
+    for condition in _row_order(results):
         cells = []
         shares = []
         for level in levels:
@@ -202,11 +200,10 @@ def halves(results: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _ordered(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The results in their order, the upper bound last."""
-    return [r for r in results if r["condition"] != CEILING] + [
-        r for r in results if r["condition"] == CEILING
-    ]
+def _row_order(results: Sequence[dict[str, Any]]) -> list[str]:
+    """The conditions in the order the results first name them, the upper bound last."""
+    conditions = list(dict.fromkeys(r["condition"] for r in results))
+    return [c for c in conditions if c != CEILING] + [c for c in conditions if c == CEILING]
 
 
 def merge(runs: Sequence[Sequence[dict[str, Any]]]) -> list[dict[str, Any]]:
