@@ -3140,6 +3140,13 @@ components:
             type: string
           type: array
           title: Active Rules
+        demoted:
+          items:
+            type: string
+          type: array
+          title: Demoted
+          description: Principles this experience demoted to working memory as it was recorded (enough
+            of their last matching experiences contradict them)
       type: object
       required:
       - id

@@ -385,8 +385,11 @@ class PhysMem(Recorded):
     service serves for that state (its top k are the rules relevant to it); a cycle after
     every ``cycle_every`` episodes that held a surprise.
 
-    Rules change only when a cycle runs or an episode ends, both between episodes, so a
-    state's answer is read once per episode and kept until the episode is over."""
+    Rules change when a cycle runs or an episode ends, both between episodes, and when a
+    recorded experience demotes a principle. So a state's answer is read once per episode and
+    kept, and a step that contradicts a principle served this episode is recorded at once
+    (with the steps buffered before it): if the service answers that it demoted a principle,
+    the answers kept so far are read again."""
 
     def __init__(
         self,
@@ -407,15 +410,20 @@ class PhysMem(Recorded):
         self._surprised = False
         self._reads: dict[tuple[str, str], _Read] = {}
         self._served: dict[str, Served] = {}
+        self._principles: dict[str, MemoryRule] = {}  # served this episode as principles
         self._probed: set[str] = set()
+        self._results: list[Any] = []  # record results of this episode's early flushes
         self.context_reads = 0  # answers fetched from the service over the whole run
         self.probes_taken = 0
+        self.demotions_seen = 0  # principles the service demoted as a step was recorded
 
     def begin(self, episode: str) -> None:
         super().begin(episode)
         self._reads = {}
         self._served = {}
+        self._principles = {}
         self._probed = set()
+        self._results = []
 
     def probe(self, action_type: str, state: Mapping[str, Any]) -> str | None:
         """A probe the service offered for this action in this state, once per episode and
@@ -436,6 +444,7 @@ class PhysMem(Recorded):
             rules = tuple(_rule(r) for r in (*context.principles, *context.hypotheses))
             found = self._reads[key] = _Read(context, rules)
             self.context_reads += 1
+            self._principles.update((r.rule_id, r) for r in rules if r.tier == "principle")
         for rule in (*found.context.principles, *found.context.hypotheses):
             if rule.id not in self._served:
                 self._served[rule.id] = Served(
@@ -490,8 +499,26 @@ class PhysMem(Recorded):
             for rule in self.client.rules("principle", status="active")
         ]
 
+    def observe(self, step: Step) -> None:
+        super().observe(step)
+        if not self.learn or not self.buffer or self.buffer[-1].client_id != step.client_id:
+            return  # nothing recorded for this step, or a memory that does not learn
+        if not any(
+            _contradicts(rule, step.action_type, step.state, step.success)
+            for rule in self._principles.values()
+        ):
+            return
+        results = self.record()
+        self._results.extend(results)
+        demoted = {rid for r in results for rid in r.demoted}
+        if demoted:
+            self.demotions_seen += len(demoted)
+            self._reads = {}
+            self._principles = {k: v for k, v in self._principles.items() if k not in demoted}
+
     def end(self, episode: str, success: bool) -> None:
-        results = self._finish(episode, success)
+        results = [*self._results, *self._finish(episode, success)]
+        self._results = []
         # What the scheduler does, on the episode clock: a cycle once surprises are pending
         # and ``cycle_every`` episodes have passed since the last (its debounce).
         self._surprised |= any(r.surprise for r in results)
@@ -499,6 +526,15 @@ class PhysMem(Recorded):
         if self.learn and self._surprised and self._since_cycle >= self.cycle_every:
             self.client.consolidate()
             self._since_cycle, self._surprised = 0, False
+
+
+def _contradicts(
+    rule: MemoryRule, action_type: str, state: Mapping[str, Any], success: bool
+) -> bool:
+    """Whether an outcome went against what ``rule`` predicts for this action in this state."""
+    if rule.expect is None or (rule.actions and action_type not in rule.actions):
+        return False
+    return rule.matches(state) and success != (rule.expect == "success")
 
 
 def asked(candidates: Sequence[Candidate]) -> list[tuple[str, dict[str, Any]]]:

@@ -66,6 +66,11 @@ class EpisodeResult:
     stale_contradictions: int = 0
     # Of ``stale_served``, those still served as principles (not demoted to hypotheses).
     stale_principles_served: int = 0
+    # Of ``stale_contradictions``, those made up to the last decision of the episode that a
+    # stale principle reached as a principle (a rule demoted mid-episode stops there), and
+    # as a principle or hypothesis.
+    stale_contradictions_as_principle: int = 0
+    stale_contradictions_reached: int = 0
     score: float | None = None  # the episode's score, for tasks that have one
     # On request, for scored tasks, every step: the action, its state, its score and tag.
     trace: list[dict[str, Any]] | None = None
@@ -229,6 +234,7 @@ def _episode(
     failures: dict[str, int] = {}
     probes = 0
     contradictions = 0
+    through_principle = through_any = 0  # contradictions up to the last stale decision
     stale_tests = (
         [(compile_predicate(rule.when), rule.expect) for rule in snapshot.values()]
         if drifted
@@ -246,7 +252,13 @@ def _episode(
             choice = planner.choose(candidates, history, memory, rng)
             text, applied, probe_of = choice.text, choice.applied, choice.probe_of
             probes += probe_of is not None
-        block = memory.prompt_text(candidates)
+        context = memory.decision_context(candidates)
+        block = context.prompt_block if context is not None else memory.prompt_text(candidates)
+        stale_here = (
+            [(r.tier, r.id) for r in (*context.principles, *context.hypotheses) if r.id in snapshot]
+            if drifted and context is not None
+            else []
+        )
         base = compose(
             task=task.planner_task, actions=dict(task.action_menu), state=observation["text"]
         )
@@ -272,6 +284,10 @@ def _episode(
                 for holds, expect in stale_tests
                 if holds(acted) and worked == (expect == "failure")
             )
+        if stale_here:
+            through_any = contradictions
+            if any(tier == "principle" for tier, _ in stale_here):
+                through_principle = contradictions
         if not worked:
             cause = task.failure_kind(info["symbolic_state"], info["fail_tag"])
             failures[cause] = failures.get(cause, 0) + 1
@@ -312,6 +328,8 @@ def _episode(
         failures=failures,
         probes=probes,
         stale_contradictions=contradictions,
+        stale_contradictions_as_principle=through_principle,
+        stale_contradictions_reached=through_any,
         stale_principles_served=sum(
             1 for rule in served if rule.rule_id in snapshot and rule.tier == "principle"
         )
@@ -340,6 +358,17 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
             unserved = None
         return unserved, len(after) if unserved is None else unserved
 
+    def until_last_decision(unserved: int | None, through: Callable[[EpisodeResult], int]) -> int:
+        """The contradictions until the last decision a stale rule reached: every one of the
+        episodes before its episode, and of that one those up to that decision (all of them
+        while one is still served at the end)."""
+        if unserved is None:
+            return sum(r.stale_contradictions for r in after)
+        if unserved == 0:
+            return 0
+        whole = sum(r.stale_contradictions for r in after[: unserved - 1])
+        return whole + through(after[unserved - 1])
+
     reached = [r.index - drift_at for r in after if r.stale_served]
     unserved, until = unserved_after(reached)
     as_principle, until_principle = unserved_after(
@@ -356,12 +385,21 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
         "stale_principles_at_drift": stale_count,
         "episodes_reached_by_a_stale_principle": len(reached),
         "episodes_until_stale_unserved": unserved,
-        # What it took: the observations that contradicted a stale principle until then.
-        "contradictions_until_stale_unserved": sum(r.stale_contradictions for r in after[:until]),
+        # What it took: the observations that contradicted a stale principle until the last
+        # decision one reached (and, as first measured, through the end of that episode).
+        "contradictions_until_stale_unserved": until_last_decision(
+            unserved, lambda r: r.stale_contradictions_reached
+        ),
+        "contradictions_through_last_stale_episode": sum(
+            r.stale_contradictions for r in after[:until]
+        ),
         # The same, counting only what is still served as a principle: a demoted stale rule is
         # served as a hypothesis under test until it is refuted.
         "episodes_until_no_stale_principle": as_principle,
-        "contradictions_until_no_stale_principle": sum(
+        "contradictions_until_no_stale_principle": until_last_decision(
+            as_principle, lambda r: r.stale_contradictions_as_principle
+        ),
+        "contradictions_through_last_stale_principle_episode": sum(
             r.stale_contradictions for r in after[:until_principle]
         ),
         "probe_share_before": round(

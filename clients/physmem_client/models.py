@@ -59,6 +59,7 @@ class RecordResult(_Response):
     rho: float
     surprise: bool
     active_rules: list[str]
+    demoted: list[str] = []
 
 
 class StoredExperience(_Response):

@@ -18,7 +18,7 @@ from service.loop.forgetting import carried
 from service.loop.resonance import active_rules, resonance
 from service.loop.rules import Observed, RuleView
 from service.models import Experience, Rule
-from service.operations import consequences, keyframes
+from service.operations import consequences, demotion, keyframes
 from service.operations.common import (
     allowed,
     config_of,
@@ -31,18 +31,20 @@ from service.repositories.experiences import ExperienceRepository
 from service.repositories.rules import RuleRepository
 from service.repositories.spaces import SpaceHead, SpaceRepository
 from service.schemas.experience import ExperienceCreate, RecordResult
+from service.schemas.space import SpaceConfig
 from service.storage.keyframes import Checked, KeyframeStore
 
 ATTEMPTS = 3
 
 
-def result(row: Experience) -> RecordResult:
+def result(row: Experience, demoted: Sequence[str] = ()) -> RecordResult:
     return RecordResult(
         id=row.id,
         client_id=row.client_id,
         rho=row.rho,
         surprise=row.surprise,
         active_rules=list(row.active_rules),
+        demoted=list(demoted),
     )
 
 
@@ -140,6 +142,7 @@ class _Prepared:
     """A request's experiences, decided in a read transaction and not yet written."""
 
     space: SpaceHead
+    config: SpaceConfig
     rows: list[Experience]  # the new ones, in order
     # Per item: its answer if it replays a stored experience, else the new row it became.
     answer: list[RecordResult | Experience]
@@ -149,6 +152,7 @@ class _Prepared:
     by_index: dict[int, Experience]  # the new rows by their place in the request
     turned: list[dict[str, Any]]  # stored experiences that turned out failures
     surprised: int  # how many of those became surprises
+    demotions: list[demotion.Demotion]  # principles the new rows tip over
 
 
 def record(
@@ -177,16 +181,17 @@ def record(
             with database.unit_of_work(write=False) as session:
                 prepared = _prepare(session, principal, space_name, items, cache, store, checked)
             if not prepared.rows:
-                return Recorded([_answered(a) for a in prepared.answer], 0)
+                return Recorded([_answered(a, {}) for a in prepared.answer], 0)
             try:
                 with database.unit_of_work(write=True) as session:
-                    _write(session, prepared)
+                    demoted = _write(session, prepared)
                     keyframes.hold(session, store, prepared.space.id, prepared.rows, checked)
             except IntegrityError:
                 if attempt == ATTEMPTS - 1:
                     raise
                 continue
-            return Recorded([_answered(a) for a in prepared.answer], len(prepared.rows))
+            by_row = {id(prepared.rows[row]): ids for row, ids in demoted.items()}
+            return Recorded([_answered(a, by_row) for a in prepared.answer], len(prepared.rows))
     except BaseException:
         # Files saved for rows that were never committed go, unless something else uses them.
         keyframes.abandon(database, store, space_name, checked)
@@ -194,8 +199,12 @@ def record(
     raise AssertionError("unreachable")
 
 
-def _answered(answer: RecordResult | Experience) -> RecordResult:
-    return answer if isinstance(answer, RecordResult) else result(answer)
+def _answered(answer: RecordResult | Experience, demoted: dict[int, list[str]]) -> RecordResult:
+    """The answer for an item: a replay's as first given (without what its first write
+    demoted), a new row's with the principles it demoted."""
+    if isinstance(answer, RecordResult):
+        return answer
+    return result(answer, demoted.get(id(answer), ()))
 
 
 def _fresh(
@@ -268,6 +277,7 @@ def _prepare(
     by_index: dict[int, Experience] = {}
     first_row: dict[str, Experience] = {}
     answer: list[RecordResult | Experience] = []
+    tested: list[tuple[Observed, list[RuleView]]] = []  # each new row, and who speaks to it
     for index, (item, body_hash) in enumerate(zip(items, hashes, strict=True)):
         if index not in fresh_set:
             client_id = item.client_id or ""
@@ -280,6 +290,7 @@ def _prepare(
         applied = [rules.by_id[i] for i in applied_ids if i in rules.by_id] if applied_ids else None
         pool = rules.candidates(item.action.type, item.symbolic_state)
         echo = resonance(observed, active_rules(observed, applied, pool))
+        tested.append((observed, pool))
         row = Experience(
             space_id=space.id,
             client_id=item.client_id,
@@ -315,12 +326,24 @@ def _prepare(
         links.turned, rules.by_id if rules else {}, config.resonance
     )
     gamma = config.decay_gamma if config.forgetting else 1.0
+    demotions = demotion.plan(session, space, config, tested)
     return _Prepared(
-        space, rows, answer, config.resonance, gamma, links, by_index, turned, surprised
+        space,
+        config,
+        rows,
+        answer,
+        config.resonance,
+        gamma,
+        links,
+        by_index,
+        turned,
+        surprised,
+        demotions,
     )
 
 
-def _write(session: Session, prepared: _Prepared) -> None:
+def _write(session: Session, prepared: _Prepared) -> dict[int, list[str]]:
+    """Insert the rows and what follows from them; the principles demoted, by row."""
     space = prepared.space
     spaces = SpaceRepository(session)
     # Experiences of one space get their ids under its row lock, so ids follow commit order
@@ -333,6 +356,7 @@ def _write(session: Session, prepared: _Prepared) -> None:
         spaces.note_surprises(space.id, surprises, utcnow())
     if prepared.resonance:
         _reinforce(session, space, prepared.rows, prepared.gamma)
+    return demotion.apply(session, space, prepared.config, prepared.demotions)
 
 
 def _reinforce(

@@ -105,6 +105,24 @@ class ExperienceRepository:
         )
         return int(found or 0)
 
+    def newest_since(
+        self, space_id: int, after: int, actions: Collection[str], before: int | None, limit: int
+    ) -> list[tuple[int, str, dict[str, Any], bool]]:
+        """(id, action type, symbolic state, eventual outcome) of up to ``limit`` experiences
+        with ids in (after, before), newest first; only of ``actions`` unless it is empty."""
+        query = select(
+            Experience.id,
+            Experience.action_type,
+            Experience.symbolic_state,
+            Experience.eventual_success,
+        ).where(Experience.space_id == space_id, Experience.id > after)
+        if before is not None:
+            query = query.where(Experience.id < before)
+        if actions:
+            query = query.where(Experience.action_type.in_(sorted(actions)))
+        rows = self.session.execute(query.order_by(Experience.id.desc()).limit(limit)).all()
+        return [(int(i), str(a), dict(s), bool(e)) for i, a, s, e in rows]
+
     def for_cycle(self, space_id: int, after: int, limit: int) -> list[CycleRow]:
         """What a consolidation cycle reads: experiences newer than ``after`` (to attribute),
         every unfolded one (to cluster) and those a consequence re-judged, oldest first."""

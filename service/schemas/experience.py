@@ -142,6 +142,11 @@ class RecordResult(BaseModel):
     rho: float = Field(description="Share of the active rules the outcome agreed with")
     surprise: bool = Field(description="rho < 1: nothing active anticipated this outcome")
     active_rules: list[str]
+    demoted: list[str] = Field(
+        default_factory=list,
+        description="Principles this experience demoted to working memory as it was recorded "
+        "(enough of their last matching experiences contradict them)",
+    )
 
 
 class RecordBatchResult(BaseModel):

@@ -71,9 +71,18 @@ def test_drift_is_reported_and_stale_principles_are_counted() -> None:
     assert drift["episodes_until_no_stale_principle"] is None
 
 
-def _after_drift(index: int, served: int, as_principles: int, contradictions: int) -> Any:
+def _after_drift(
+    index: int,
+    served: int,
+    as_principles: int,
+    contradictions: int,
+    through_principle: int | None = None,
+) -> Any:
+    """An episode after the drift; unless told, a stale rule reached its last decision."""
     return EpisodeResult(index, False, 10, None, 1, 0, 0.0, 0.0, True, served, {}, 0,
-                         contradictions, as_principles)  # fmt: skip
+                         contradictions, as_principles,
+                         contradictions if through_principle is None else through_principle,
+                         contradictions if served else 0)  # fmt: skip
 
 
 def test_a_demoted_stale_rule_counts_until_it_stops_being_a_principle() -> None:
@@ -90,6 +99,21 @@ def test_a_demoted_stale_rule_counts_until_it_stops_being_a_principle() -> None:
     assert drift["contradictions_until_no_stale_principle"] == 3
     assert drift["episodes_until_stale_unserved"] == 6
     assert drift["contradictions_until_stale_unserved"] == 11
+
+
+def test_contradictions_stop_counting_at_the_last_decision_a_stale_principle_reached() -> None:
+    before = [EpisodeResult(i, True, 10, None, 1, 0, 0.0, 0.0, False, 0) for i in range(20)]
+    # Demoted in the first drifted episode after its third contradiction; six more follow in
+    # that episode with the rule a hypothesis, which are not the principle's to answer for.
+    after = [
+        _after_drift(20, 1, 1, 9, through_principle=3),
+        *(_after_drift(21 + i, 0, 0, 0) for i in range(19)),
+    ]
+    drift = _drift_report([*before, *after], 20, 1)
+    assert drift["episodes_until_no_stale_principle"] == 1
+    assert drift["contradictions_until_no_stale_principle"] == 3
+    assert drift["contradictions_through_last_stale_principle_episode"] == 9
+    assert drift["contradictions_until_stale_unserved"] == 9
 
 
 def test_the_openai_planner_through_a_chat_completions_server(tmp_path: Path) -> None:

@@ -1,0 +1,150 @@
+"""Demotion on record: a principle whose last ``demote_window`` matching experiences hold
+``demote_contradictions`` contradictions leaves the served tier in the write that records the
+one that tips it, not at the next cycle.
+
+Between cycles a stale principle keeps steering every decision that reads context: with the
+cycle a debounce away, a robot that keeps meeting the changed physics wastes action after
+action on advice the service already has the evidence to drop. The test here is the cycle's
+window line (``judge_principle``) on the verdicts the cycle will itself attribute: the rule's
+stored window, then the stored experiences it has not been judged on yet (newest first, at most
+``PENDING_SCAN`` of them), then the request's own, in order. Only a contradiction in the
+request starts the test, so a request that agrees with every principle costs nothing here.
+
+Only the window line is applied: the record-based lines (the refutation line, the belief that
+the rule is still reliable) need the attribution a cycle does. The record itself is left to the
+cycle, which attributes these experiences to the rule as the hypothesis it now is; its failing
+window keeps it from being promoted again until it recovers. Pinned principles are never
+demoted, and with ``verification`` off nothing is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from sqlalchemy.orm import Session
+
+from service.db.base import utcnow
+from service.loop.rules import Observed, RuleView, consistent
+from service.loop.verification import Thresholds, demoted
+from service.models import Rule
+from service.operations.consolidation import cycle_settings
+from service.operations.rules import keep_record, record_change, record_of
+from service.operations.rules import snapshot as snapshot_of
+from service.repositories.experiences import ExperienceRepository
+from service.repositories.rules import RuleRepository
+from service.repositories.spaces import SpaceHead, SpaceRepository
+from service.schemas.space import SpaceConfig
+
+# Stored experiences not yet attributed that one test reads at most (newest first); past them
+# the rule's stored window stands in for the older ones.
+PENDING_SCAN = 500
+_PAGE = 100
+
+
+@dataclass(frozen=True, slots=True)
+class Demotion:
+    """A principle to demote: the version it was tested at, and which new row tipped it."""
+
+    rule_id: str
+    version: int
+    row: int
+
+
+def plan(
+    session: Session,
+    space: SpaceHead,
+    config: SpaceConfig,
+    checked: Sequence[tuple[Observed, Sequence[RuleView]]],
+) -> list[Demotion]:
+    """The principles the request's experiences (each with the served rules that can speak to
+    it) demote, tested in a read transaction."""
+    if not config.verification:
+        return []
+    t = cycle_settings(config).thresholds
+    verdicts: dict[str, list[tuple[int, bool]]] = {}
+    views: dict[str, RuleView] = {}
+    for row, (observed, pool) in enumerate(checked):
+        for rule in pool:
+            if rule.tier != "principle":
+                continue
+            ok = consistent(rule, observed)
+            if ok is not None:
+                verdicts.setdefault(rule.id, []).append((row, ok))
+                views[rule.id] = rule
+    contradicted = [rid for rid, found in verdicts.items() if not all(ok for _, ok in found)]
+    if not contradicted:
+        return []
+    found: list[Demotion] = []
+    for stored in RuleRepository(session).by_ids(space.id, contradicted):
+        if stored.pinned or stored.tier != "principle" or stored.status != "active":
+            continue
+        mine = verdicts[stored.id]
+        window = [bool(x) for x in stored.recent]
+        if len(mine) < t.demote_window:
+            window += _pending(session, space.id, stored, views[stored.id], t.demote_window)
+        tipped = _tipping_row(window, mine, t)
+        if tipped is not None:
+            found.append(Demotion(stored.id, stored.version, tipped))
+    return found
+
+
+def _pending(
+    session: Session, space_id: int, rule: Rule, view: RuleView, wanted: int
+) -> list[bool]:
+    """The rule's verdicts on stored experiences newer than its attribution, oldest first:
+    the newest ``wanted`` of them, from at most ``PENDING_SCAN`` experiences of its actions."""
+    experiences = ExperienceRepository(session)
+    newest_first: list[bool] = []
+    before: int | None = None
+    scanned = 0
+    while len(newest_first) < wanted and scanned < PENDING_SCAN:
+        page = experiences.newest_since(
+            space_id, rule.attributed_through, view.actions, before, _PAGE
+        )
+        for eid, action_type, state, success in page:
+            ok = consistent(view, Observed(action_type, state, success))
+            if ok is not None:
+                newest_first.append(ok)
+            before = eid
+        scanned += len(page)
+        if len(page) < _PAGE:
+            break
+    return list(reversed(newest_first[:wanted]))
+
+
+def _tipping_row(window: list[bool], mine: Sequence[tuple[int, bool]], t: Thresholds) -> int | None:
+    """The first new row after which the window holds enough contradictions, if any."""
+    for row, ok in mine:
+        window.append(ok)
+        if not ok and window[-t.demote_window :].count(False) >= t.demote_contradictions:
+            return row
+    return None
+
+
+def apply(
+    session: Session, space: SpaceHead, config: SpaceConfig, plans: Sequence[Demotion]
+) -> dict[int, list[str]]:
+    """Demote the planned principles that nobody changed since they were tested; the ids
+    demoted, by the new row that tipped each."""
+    if not plans:
+        return {}
+    t = cycle_settings(config).thresholds
+    rules = RuleRepository(session).locked([p.rule_id for p in plans])
+    now = utcnow()
+    done: dict[int, list[str]] = {}
+    for planned in plans:
+        rule = rules.get(planned.rule_id)
+        if rule is None or rule.version != planned.version or rule.tier != "principle":
+            continue  # edited, demoted or deleted since: the cycle judges it afresh
+        before = snapshot_of(rule)
+        keep_record(rule, demoted(record_of(rule), t, config.initial_confidence))
+        rule.tier, rule.status = "hypothesis", "testing"
+        rule.created_episode = space.episodes_ended  # its time in working memory starts again
+        rule.version += 1
+        rule.updated_at = now
+        record_change(session, rule, "demote", None, before, now, touch=False)
+        done.setdefault(planned.row, []).append(rule.id)
+    if done:
+        SpaceRepository(session).touch_rules(space.id)
+    return done
