@@ -388,8 +388,10 @@ class PhysMem(Recorded):
     Rules change when a cycle runs or an episode ends, both between episodes, and when a
     recorded experience demotes a principle. So a state's answer is read once per episode and
     kept, and a step that contradicts a principle served this episode is recorded at once
-    (with the steps buffered before it): if the service answers that it demoted a principle,
-    the answers kept so far are read again."""
+    (with the steps buffered before it). If the service answers that it demoted a principle,
+    a cycle runs then, as the scheduler's next tick would run one on the surprise (it
+    attributes the new experiences, so the demoted rule is not served again as a hypothesis
+    while its window fails), and the answers kept so far are read again."""
 
     def __init__(
         self,
@@ -513,6 +515,8 @@ class PhysMem(Recorded):
         demoted = {rid for r in results for rid in r.demoted}
         if demoted:
             self.demotions_seen += len(demoted)
+            self.client.consolidate()
+            self._results, self._surprised = [], False
             self._reads = {}
             self._principles = {k: v for k, v in self._principles.items() if k not in demoted}
 

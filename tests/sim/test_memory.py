@@ -112,3 +112,35 @@ def test_after_a_clean_success_it_keeps_the_condition_of_a_good_insert() -> None
     assert reflection.expect == "success"
     assert reflection.matches(CLEAR)
     assert not reflection.matches(BLOCKED)
+
+
+def test_a_step_against_a_served_principle_is_recorded_at_once_and_a_demotion_read_again(
+    service: tuple[str, str],
+) -> None:
+    from physmem_client.models import Transfer
+
+    memory = Factory(*service, "demote").make("physmem")
+    assert isinstance(memory, PhysMem)
+    law = {
+        "type": "AVOID",
+        "statement": "Do not insert a brick something blocks.",
+        "actions": ["insert"],
+        "when": {"key": "target_blocked_by_colors", "op": "nonempty"},
+        "expect": "failure",
+        "confidence": 0.95,
+        "support": 20,
+    }
+    memory.client.import_rules(Transfer.model_validate({"principles": [law]}))
+    memory.begin("0")
+    assert [v.tier for v in memory.votes("insert", "insert blue", BLOCKED)] == ["principle"]
+    memory.observe(Step("0", 0, "insert", "insert red", CLEAR, True, 0, None))
+    assert len(memory.buffer) == 1  # agrees with nothing served: kept for the episode's end
+    for number in range(1, 4):  # blocked bricks now go in
+        memory.observe(Step("0", number, "insert", "insert blue", BLOCKED, True, 0, None))
+        assert memory.buffer == []  # recorded at once, with what was buffered before it
+        assert memory.demotions_seen == (1 if number == 3 else 0)
+    reads = memory.context_reads
+    assert memory.votes("insert", "insert blue", BLOCKED) == []  # demoted, and read again
+    assert memory.context_reads == reads + 1
+    memory.end("0", True)
+    memory.close()
