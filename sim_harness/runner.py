@@ -71,6 +71,9 @@ class EpisodeResult:
     # as a principle or hypothesis.
     stale_contradictions_as_principle: int = 0
     stale_contradictions_reached: int = 0
+    # Per stale principle: [its contradictions in the episode, those up to the last decision
+    # it reached as a principle (-1: it reached none as a principle)].
+    stale_rules: dict[str, list[int]] = field(default_factory=dict)
     score: float | None = None  # the episode's score, for tasks that have one
     # On request, for scored tasks, every step: the action, its state, its score and tag.
     trace: list[dict[str, Any]] | None = None
@@ -236,10 +239,11 @@ def _episode(
     contradictions = 0
     through_principle = through_any = 0  # contradictions up to the last stale decision
     stale_tests = (
-        [(compile_predicate(rule.when), rule.expect) for rule in snapshot.values()]
+        [(rid, compile_predicate(rule.when), rule.expect) for rid, rule in snapshot.items()]
         if drifted
         else []
     )
+    per_rule: dict[str, list[int]] = {rid: [0, -1] for rid, *_ in stale_tests}
     while True:
         candidates = info["candidates"]
         applied: tuple[tuple[str, str], ...] = ()
@@ -279,15 +283,17 @@ def _episode(
                 }
             )
         if acted.get("action_type") == "insert":
-            contradictions += sum(
-                1
-                for holds, expect in stale_tests
-                if holds(acted) and worked == (expect == "failure")
-            )
+            for rid, holds, expect in stale_tests:
+                if holds(acted) and worked == (expect == "failure"):
+                    contradictions += 1
+                    per_rule[rid][0] += 1
         if stale_here:
             through_any = contradictions
             if any(tier == "principle" for tier, _ in stale_here):
                 through_principle = contradictions
+            for tier, rid in stale_here:
+                if tier == "principle":
+                    per_rule[rid][1] = per_rule[rid][0]
         if not worked:
             cause = task.failure_kind(info["symbolic_state"], info["fail_tag"])
             failures[cause] = failures.get(cause, 0) + 1
@@ -330,6 +336,7 @@ def _episode(
         stale_contradictions=contradictions,
         stale_contradictions_as_principle=through_principle,
         stale_contradictions_reached=through_any,
+        stale_rules={rid: counts for rid, counts in per_rule.items() if counts != [0, -1]},
         stale_principles_served=sum(
             1 for rule in served if rule.rule_id in snapshot and rule.tier == "principle"
         )
@@ -402,6 +409,9 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
         "contradictions_through_last_stale_principle_episode": sum(
             r.stale_contradictions for r in after[:until_principle]
         ),
+        # Per stale principle, its own contradictions until the last decision it reached as a
+        # principle: the target's "a stale principle is dropped in a few observations".
+        "contradictions_per_stale_principle": _per_principle(after),
         "probe_share_before": round(
             sum(r.probes for r in results[:drift_at])
             / max(1, sum(r.steps for r in results[:drift_at])),
@@ -410,6 +420,24 @@ def _drift_report(results: list[EpisodeResult], drift_at: int, stale_count: int)
         "success_after": round(statistics.fmean(r.success for r in after), 3) if after else None,
         "episodes_until_recovered": recovered,
     }
+
+
+def _per_principle(after: list[EpisodeResult]) -> dict[str, int]:
+    """For each stale principle, the observations that contradicted it until the last
+    decision it reached as a principle (all of them if that was in the last ten episodes)."""
+    found: dict[str, int] = {}
+    ids = {rid for r in after for rid in r.stale_rules}
+    for rid in sorted(ids):
+        counts = [r.stale_rules.get(rid, [0, -1]) for r in after]
+        served = [n for n, (_, through) in enumerate(counts) if through >= 0]
+        if not served:
+            found[rid] = 0
+        elif served[-1] >= len(after) - 10:
+            found[rid] = sum(c for c, _ in counts)
+        else:
+            last = served[-1]
+            found[rid] = sum(c for c, _ in counts[:last]) + counts[last][1]
+    return found
 
 
 def _total_failures(results: list[EpisodeResult]) -> dict[str, float]:

@@ -37,7 +37,7 @@ is probably below the bar (the chance that it reaches ``promote_accuracy`` under
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
 from typing import Literal
 
@@ -185,21 +185,32 @@ def judge_principle(record: Record, t: Thresholds) -> Verdict:
 
 
 def demoted(record: Record, t: Thresholds, initial_confidence: float) -> Record:
-    """A demoted rule goes back to working memory with its record. Under the old gate its
-    confidence restarts below the promotion line; under the default its confidence already is
-    its reliability, and its failing window keeps it from promotion until it recovers."""
+    """A demoted rule goes back to working memory with its counts. Under the old gate its
+    confidence restarts below the promotion line.
+
+    Under the default a demotion says the world may have changed under the rule, so what it
+    did before weighs as one short run: its reliability keeps its level but rests on at most
+    ``RECORD_EVIDENCE`` observations, and what comes after moves it quickly (a rule right 40
+    times in 42 and then wrong three times reads about 0.83, then about 0.71 after six more
+    observations of which half agree). The test that its condition matters starts afresh, so
+    it is promoted again only on evidence gathered after the demotion. Without that, a rule
+    still right in part (after the brick task's drift, nails still fail lying) came back on a
+    short run of the cases it still gets right, on the strength of its record before."""
     if t.test != "wilson":
-        return record
+        # What an operator or an import vouched for (the prior beyond a fresh rule's) weighs
+        # as evidence here too.
+        vouched = (max(0.0, record.prior[0] - PRIOR[0]), max(0.0, record.prior[1] - PRIOR[1]))
+        weight = record.hits + record.misses + sum(vouched)
+        if weight <= RECORD_EVIDENCE:
+            return replace(record, alone=(0.0, 0.0))
+        scale = RECORD_EVIDENCE / weight
+        short = replace(
+            record,
+            hits=record.hits * scale,
+            misses=record.misses * scale,
+            prior=(PRIOR[0] + vouched[0] * scale, PRIOR[1] + vouched[1] * scale),
+            alone=(0.0, 0.0),
+        )
+        return replace(short, confidence=round(short.reliability, 6))
     ceiling = min(initial_confidence, t.promote_confidence - 0.1)
-    return Record(
-        confidence=min(record.confidence, ceiling),
-        support=record.support,
-        contradict=record.contradict,
-        hits=record.hits,
-        misses=record.misses,
-        prior=record.prior,
-        base=record.base,
-        alone=record.alone,
-        recent=record.recent,
-        evidence=record.evidence,
-    )
+    return replace(record, confidence=min(record.confidence, ceiling))

@@ -180,13 +180,38 @@ def test_a_stale_principle_is_demoted_by_its_recent_window() -> None:
     assert paper_rounds == 7
 
 
-def test_demotion_keeps_the_record_and_bars_promotion_until_it_recovers() -> None:
+def test_demotion_keeps_the_counts_and_bars_promotion_until_it_recovers() -> None:
     record = Record(confidence=0.9, support=40, contradict=3, recent=(True, False, False, False))
-    assert demoted(record, T, initial_confidence=0.5) == record
+    assert demoted(record, T, initial_confidence=0.5) == record  # no evidence to shorten yet
     assert judge_hypothesis(record, T) is Verdict.KEEP
     after = demoted(record, PAPER, initial_confidence=0.5)
     assert after.confidence == 0.5
     assert (after.support, after.contradict, after.recent) == (40, 3, record.recent)
+
+
+def test_demotion_shortens_the_record_so_promotion_rests_on_what_comes_after() -> None:
+    record = Record(confidence=0.5, base=(20.0, 20.0))
+    record = attribute(record, Round([(n, n not in (5, 20)) for n in range(42)]), window=5)
+    record = attribute(record, Round([(100 + n, False) for n in range(3)]), window=5)
+    assert judge_principle(record, T) is Verdict.DEMOTE
+    back = demoted(record, T, initial_confidence=0.5)
+    assert (back.support, back.contradict, back.recent) == (
+        record.support,
+        record.contradict,
+        record.recent,
+    )
+    assert back.hits + back.misses == pytest.approx(10.0)  # RECORD_EVIDENCE
+    assert back.confidence == pytest.approx(record.reliability, abs=0.03)
+    assert back.alone == (0.0, 0.0)
+    # Half right after the change (nails still fail lying, bricks now go in): it reads low
+    # soon, and three agreeing cases in a row do not bring it back.
+    mixed = attribute(back, Round([(200 + n, n % 2 == 0) for n in range(6)]), window=5)
+    assert mixed.confidence < 0.75
+    run = attribute(mixed, Round([(300 + n, True) for n in range(3)]), window=5)
+    assert judge_hypothesis(run, T) is Verdict.KEEP
+    # Before the change, the same record and run was promoted at once.
+    again = attribute(record, Round([(300 + n, True) for n in range(5)]), window=5)
+    assert judge_hypothesis(again, T) is Verdict.PROMOTE
 
 
 def test_a_consequence_takes_back_a_verdict() -> None:

@@ -136,3 +136,16 @@ def test_the_openai_planner_through_a_chat_completions_server(tmp_path: Path) ->
         assert section in first
     assert "In the hand: nothing." in first
     assert any("Answer with exactly one of" in p for p in prompts)  # the correction was sent
+
+
+def test_each_stale_principle_answers_for_its_own_contradictions() -> None:
+    before = [EpisodeResult(i, True, 10, None, 1, 0, 0.0, 0.0, False, 0) for i in range(20)]
+    first = _after_drift(20, 2, 2, 9, through_principle=7)
+    second = _after_drift(21, 1, 1, 2)
+    # "a" was demoted after its third contradiction and met one more; "b" was not served
+    # as a principle in the first episode, and was dropped at the end of the second.
+    first.stale_rules = {"a": [4, 3], "b": [5, -1]}
+    second.stale_rules = {"b": [2, 2]}
+    rest = [_after_drift(22 + i, 0, 0, 0) for i in range(18)]
+    drift = _drift_report([*before, first, second, *rest], 20, 2)
+    assert drift["contradictions_per_stale_principle"] == {"a": 3, "b": 7}
