@@ -7,6 +7,9 @@ from dataclasses import dataclass
 
 from service.loop.rules import Observed, RuleView, consistent
 
+# A rule that predicted something for an experience, and whether the outcome agreed.
+Agreement = tuple[RuleView, bool]
+
 
 @dataclass(frozen=True, slots=True)
 class Resonance:
@@ -19,21 +22,21 @@ class Resonance:
         return self.rho < 1.0
 
 
-def active_rules(
-    observed: Observed, applied: Sequence[RuleView] | None, served: Iterable[RuleView]
-) -> list[RuleView]:
-    """The rules that were active for this experience.
+def verdicts(observed: Observed, rules: Iterable[RuleView]) -> list[Agreement]:
+    """The rules among ``rules`` that predict something for this action in this state, each
+    with whether the outcome agreed: a rule that says nothing about an experience can be
+    neither confirmed nor contradicted by it. The active rules of an experience are the
+    verdicts of the rules its client says it applied, else of every served rule."""
+    found = []
+    for rule in rules:
+        ok = consistent(rule, observed)
+        if ok is not None:
+            found.append((rule, ok))
+    return found
 
-    The rules the client says it applied, else every served rule; either way only those that
-    predict something for this action in this state, since a rule that says nothing about an
-    experience can be neither confirmed nor contradicted by it.
-    """
-    pool = served if applied is None else applied
-    return [rule for rule in pool if consistent(rule, observed) is not None]
 
-
-def resonance(observed: Observed, active: Sequence[RuleView]) -> Resonance:
+def resonance(active: Sequence[Agreement]) -> Resonance:
     """rho = consistent share of the active rules; 0 with none: nothing anticipated it."""
-    agreed = tuple(rule.id for rule in active if consistent(rule, observed))
+    agreed = tuple(rule.id for rule, ok in active if ok)
     rho = len(agreed) / len(active) if active else 0.0
-    return Resonance(rho=rho, active=tuple(rule.id for rule in active), agreed=agreed)
+    return Resonance(rho=rho, active=tuple(rule.id for rule, _ in active), agreed=agreed)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from sqlalchemy.orm import Session
 
 from service.db.base import utcnow
+from service.loop.resonance import Agreement
 from service.loop.rules import Observed, RuleView, consistent
 from service.loop.verification import Thresholds, demoted
 from service.models import Rule
@@ -55,23 +56,19 @@ def plan(
     session: Session,
     space: SpaceHead,
     config: SpaceConfig,
-    checked: Sequence[tuple[Observed, Sequence[RuleView]]],
+    tested: Sequence[Sequence[Agreement]],
 ) -> list[Demotion]:
-    """The principles the request's experiences (each with the served rules that can speak to
-    it) demote, tested in a read transaction."""
+    """The principles the request's new rows demote (each row with the verdicts of the served
+    principles that speak to it), tested in a read transaction."""
     if not config.verification:
         return []
     t = cycle_settings(config).thresholds
     verdicts: dict[str, list[tuple[int, bool]]] = {}
     views: dict[str, RuleView] = {}
-    for row, (observed, pool) in enumerate(checked):
-        for rule in pool:
-            if rule.tier != "principle":
-                continue
-            ok = consistent(rule, observed)
-            if ok is not None:
-                verdicts.setdefault(rule.id, []).append((row, ok))
-                views[rule.id] = rule
+    for row, spoken in enumerate(tested):
+        for rule, ok in spoken:
+            verdicts.setdefault(rule.id, []).append((row, ok))
+            views[rule.id] = rule
     contradicted = [rid for rid, found in verdicts.items() if not all(ok for _, ok in found)]
     if not contradicted:
         return []

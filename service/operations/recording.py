@@ -15,7 +15,7 @@ from service.db.base import utcnow
 from service.db.session import Database
 from service.errors import Conflict, Invalid
 from service.loop.forgetting import carried
-from service.loop.resonance import active_rules, resonance
+from service.loop.resonance import Agreement, resonance, verdicts
 from service.loop.rules import Observed, RuleView
 from service.models import Experience, Rule
 from service.operations import consequences, demotion, keyframes
@@ -277,7 +277,7 @@ def _prepare(
     by_index: dict[int, Experience] = {}
     first_row: dict[str, Experience] = {}
     answer: list[RecordResult | Experience] = []
-    tested: list[tuple[Observed, list[RuleView]]] = []  # each new row, and who speaks to it
+    tested: list[list[Agreement]] = []  # each new row's verdicts on the served principles
     for index, (item, body_hash) in enumerate(zip(items, hashes, strict=True)):
         if index not in fresh_set:
             client_id = item.client_id or ""
@@ -289,8 +289,14 @@ def _prepare(
         applied_ids = [*item.applied_principles, *item.applied_hypotheses]
         applied = [rules.by_id[i] for i in applied_ids if i in rules.by_id] if applied_ids else None
         pool = rules.candidates(item.action.type, item.symbolic_state)
-        echo = resonance(observed, active_rules(observed, applied, pool))
-        tested.append((observed, pool))
+        if applied is None:
+            spoken = verdicts(observed, pool)
+            echo = resonance(spoken)
+            tested.append([(rule, ok) for rule, ok in spoken if rule.tier == "principle"])
+        else:
+            echo = resonance(verdicts(observed, applied))
+            # A principle the client did not apply can still be contradicted.
+            tested.append(verdicts(observed, (r for r in pool if r.tier == "principle")))
         row = Experience(
             space_id=space.id,
             client_id=item.client_id,

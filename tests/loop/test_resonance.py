@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-from service.loop.resonance import active_rules, resonance
+from service.loop.resonance import resonance, verdicts
 from service.loop.rules import Arm, Observed, RuleView, consistent, matcher_for
 
 BLOCKED = {"key": "blocked_by", "op": "nonempty"}
@@ -56,8 +56,8 @@ def test_compare_uses_the_arm_that_matches() -> None:
 def test_rho_is_the_consistent_share_of_active_rules() -> None:
     rules = [rule("a"), rule("b", expect="success"), rule("c", when={})]
     outcome = seen(False, ["green"])
-    active = active_rules(outcome, None, rules)
-    echo = resonance(outcome, active)
+    active = verdicts(outcome, rules)
+    echo = resonance(active)
     assert echo.active == ("a", "b", "c")
     assert echo.agreed == ("a", "c")
     assert echo.rho == 2 / 3
@@ -66,14 +66,14 @@ def test_rho_is_the_consistent_share_of_active_rules() -> None:
 
 def test_rho_one_is_no_surprise() -> None:
     outcome = seen(False, ["green"])
-    echo = resonance(outcome, active_rules(outcome, None, [rule("a")]))
+    echo = resonance(verdicts(outcome, [rule("a")]))
     assert echo.rho == 1.0
     assert not echo.surprise
 
 
 def test_no_active_rule_means_rho_zero() -> None:
     outcome = seen(True, [])
-    echo = resonance(outcome, active_rules(outcome, None, [rule("a")]))
+    echo = resonance(verdicts(outcome, [rule("a")]))
     assert echo.rho == 0.0
     assert echo.active == ()
     assert echo.surprise
@@ -82,6 +82,7 @@ def test_no_active_rule_means_rho_zero() -> None:
 def test_applied_rules_replace_the_matching_ones() -> None:
     outcome = seen(False, ["green"])
     served = [rule("a"), rule("b", expect="success")]
-    echo = resonance(outcome, active_rules(outcome, [served[0]], served))
+    # The client applied only the first: the second, served too, was not active.
+    echo = resonance(verdicts(outcome, [served[0]]))
     assert echo.active == ("a",)
     assert echo.rho == 1.0
