@@ -6,8 +6,9 @@ Between cycles a stale principle keeps steering every decision that reads contex
 cycle a debounce away, a robot that keeps meeting the changed physics wastes action after
 action on advice the service already has the evidence to drop. The test here is the cycle's
 window line (``judge_principle``) on the verdicts the cycle will itself attribute: the rule's
-stored window, then the stored experiences it has not been judged on yet (newest first, at most
-``PENDING_SCAN`` of them), then the request's own, in order. Only a contradiction in the
+stored window, then the stored experiences it has not been judged on yet (one newest-first pass
+over at most ``PENDING_SCAN`` of them, shared by the request's principles), then the request's
+own, in order. Only a contradiction in the
 request starts the test, so a request that agrees with every principle costs nothing here.
 
 Only the window line is applied: the record-based lines (the refutation line, the belief that
@@ -40,7 +41,7 @@ from service.schemas.space import SpaceConfig
 # Stored experiences not yet attributed that one test reads at most (newest first); past them
 # the rule's stored window stands in for the older ones.
 PENDING_SCAN = 500
-_PAGE = 100
+_PAGE = 50
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,42 +73,60 @@ def plan(
     contradicted = [rid for rid, found in verdicts.items() if not all(ok for _, ok in found)]
     if not contradicted:
         return []
+    watched = [
+        stored
+        for stored in RuleRepository(session).by_ids(space.id, contradicted)
+        if not stored.pinned and stored.tier == "principle" and stored.status == "active"
+    ]
+    short = [r for r in watched if len(verdicts[r.id]) < t.demote_window]
+    pending = _pending(session, space.id, short, views, t.demote_window) if short else {}
     found: list[Demotion] = []
-    for stored in RuleRepository(session).by_ids(space.id, contradicted):
-        if stored.pinned or stored.tier != "principle" or stored.status != "active":
-            continue
-        mine = verdicts[stored.id]
-        window = [bool(x) for x in stored.recent]
-        if len(mine) < t.demote_window:
-            window += _pending(session, space.id, stored, views[stored.id], t.demote_window)
-        tipped = _tipping_row(window, mine, t)
+    for stored in watched:
+        window = [bool(x) for x in stored.recent] + pending.get(stored.id, [])
+        tipped = _tipping_row(window, verdicts[stored.id], t)
         if tipped is not None:
             found.append(Demotion(stored.id, stored.version, tipped))
     return found
 
 
 def _pending(
-    session: Session, space_id: int, rule: Rule, view: RuleView, wanted: int
-) -> list[bool]:
-    """The rule's verdicts on stored experiences newer than its attribution, oldest first:
-    the newest ``wanted`` of them, from at most ``PENDING_SCAN`` experiences of its actions."""
+    session: Session,
+    space_id: int,
+    rules: Sequence[Rule],
+    views: dict[str, RuleView],
+    wanted: int,
+) -> dict[str, list[bool]]:
+    """Each rule's verdicts on the stored experiences newer than its attribution, oldest
+    first: its newest ``wanted``, from one newest-first pass over at most ``PENDING_SCAN``
+    experiences of their actions, shared by every rule of the request."""
     experiences = ExperienceRepository(session)
-    newest_first: list[bool] = []
+    after = min(rule.attributed_through for rule in rules)
+    actions: set[str] = set()
+    for rule in rules:
+        if not views[rule.id].actions:
+            actions = set()  # a rule about every action reads them all
+            break
+        actions |= views[rule.id].actions
+    newest_first: dict[str, list[bool]] = {rule.id: [] for rule in rules}
+    waiting = list(rules)
     before: int | None = None
     scanned = 0
-    while len(newest_first) < wanted and scanned < PENDING_SCAN:
-        page = experiences.newest_since(
-            space_id, rule.attributed_through, view.actions, before, _PAGE
-        )
+    while waiting and scanned < PENDING_SCAN:
+        page = experiences.newest_since(space_id, after, actions, before, _PAGE)
         for eid, action_type, state, success in page:
-            ok = consistent(view, Observed(action_type, state, success))
-            if ok is not None:
-                newest_first.append(ok)
+            observed = Observed(action_type, state, success)
+            for rule in waiting:
+                if eid <= rule.attributed_through:
+                    continue
+                ok = consistent(views[rule.id], observed)
+                if ok is not None:
+                    newest_first[rule.id].append(ok)
             before = eid
+        waiting = [r for r in waiting if len(newest_first[r.id]) < wanted]
         scanned += len(page)
         if len(page) < _PAGE:
             break
-    return list(reversed(newest_first[:wanted]))
+    return {rid: list(reversed(found[:wanted])) for rid, found in newest_first.items()}
 
 
 def _tipping_row(window: list[bool], mine: Sequence[tuple[int, bool]], t: Thresholds) -> int | None:
