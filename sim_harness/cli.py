@@ -25,7 +25,16 @@ from typing import Any
 from sim_harness.ball.report import ball_table, write_ball_plots
 from sim_harness.memory import CONDITIONS, SCORED_CONDITIONS
 from sim_harness.parts.report import parts_table, write_parts_plots
-from sim_harness.report import LEVELS, halves, merge, table, token_ratios, waste, write_plots
+from sim_harness.report import (
+    LEVELS,
+    drift,
+    halves,
+    merge,
+    table,
+    token_ratios,
+    waste,
+    write_plots,
+)
 from sim_harness.runner import Cell, run_cell
 from sim_harness.stack.report import stack_table, write_stack_plots
 from sim_harness.tasks import TASKS, task_named
@@ -127,7 +136,7 @@ def run_report(args: argparse.Namespace) -> int:
     merged = merge(_results(args.results))
     token_ratios(merged)
     print(table(merged))
-    for extra in (halves(merged), *(waste(merged, level) for level in LEVELS)):
+    for extra in (halves(merged), *(waste(merged, level) for level in LEVELS), drift(merged)):
         if extra:
             print(f"\n{extra}")
     args.out.parent.mkdir(parents=True, exist_ok=True)

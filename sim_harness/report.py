@@ -200,6 +200,67 @@ def halves(results: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def drift(results: Sequence[dict[str, Any]]) -> str:
+    """How each condition met a drift, seed by seed ("seed 1 / seed 2 / ..."), from the drift
+    reports of its cells (empty without any). "E (C)": E episodes after the drift until no
+    stale principle is served, C contradicting observations until the last decision one
+    reached; "never" when one still was in the last ten episodes."""
+    rows = [r for r in results if r.get("drift_by_seed")]
+    if not rows:
+        return ""
+    head = [
+        "condition",
+        "stale principles at the drift",
+        "episodes (contradictions) until none is served as a principle",
+        "contradictions of the worst stale principle",
+        "episodes (contradictions) until none is served at all",
+        "success, the 20 episodes before",
+        "success after",
+        "probes before",
+    ]
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for result in sorted(rows, key=lambda r: _row_order(rows).index(r["condition"])):
+        seeds = result["drift_by_seed"]
+        cells = [
+            " / ".join(str(d["stale_principles_at_drift"]) for d in seeds),
+            _by_seed(seeds, "no_stale_principle"),
+            " / ".join(_worst(d) for d in seeds),
+            _by_seed(seeds, "stale_unserved"),
+            " / ".join(f"{100 * d['success_before']:.0f}%" for d in seeds),
+            " / ".join(_percent(d.get("success_after")) for d in seeds),
+            " / ".join(
+                f"{100 * d['probe_share_before']:.1f}%" if d.get("probe_share_before") else "-"
+                for d in seeds
+            ),
+        ]
+        lines.append(f"| {label(result['condition'])} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _by_seed(seeds: Sequence[dict[str, Any]], until: str) -> str:
+    """ "E (C)" per seed, from ``episodes_until_<until>`` and ``contradictions_until_<until>``."""
+    shown = []
+    for d in seeds:
+        if not d["stale_principles_at_drift"]:
+            shown.append("-")
+            continue
+        episodes = d.get(f"episodes_until_{until}")
+        count = d.get(f"contradictions_until_{until}")
+        shown.append(f"{'never' if episodes is None else episodes} ({count})")
+    return " / ".join(shown)
+
+
+def _worst(report: dict[str, Any]) -> str:
+    per = report.get("contradictions_per_stale_principle")
+    if not report["stale_principles_at_drift"] or per is None:
+        return "-"
+    return str(max(per.values(), default=0))
+
+
+def _percent(value: float | None) -> str:
+    return "-" if value is None else f"{100 * value:.0f}%"
+
+
 def _row_order(results: Sequence[dict[str, Any]]) -> list[str]:
     """The conditions in the order the results first name them, the upper bound last."""
     conditions = list(dict.fromkeys(r["condition"] for r in results))

@@ -7,7 +7,7 @@ from typing import Any
 
 import matplotlib
 
-from sim_harness.report import _learning, halves, headroom, table, waste, write_plots
+from sim_harness.report import _learning, drift, halves, headroom, table, waste, write_plots
 
 matplotlib.use("Agg")
 
@@ -87,3 +87,29 @@ def test_waste_counts_the_kinds_some_row_wastes_actions_on() -> None:
     assert lines[-1] == "| Oracle rules (upper bound) | 0.50 | 19.5 | 90% |"
     assert waste(rows, "hard") == ""
     assert waste(RUN, "medium") == ""
+
+
+def test_the_drift_table_reads_each_seed_and_marks_what_never_happened() -> None:
+    def report(stale: int, until: int | None, count: int, worst: int) -> dict[str, Any]:
+        return {
+            "stale_principles_at_drift": stale,
+            "episodes_until_no_stale_principle": until,
+            "contradictions_until_no_stale_principle": count,
+            "contradictions_per_stale_principle": {"a": worst, "b": 0} if stale else {},
+            "episodes_until_stale_unserved": until,
+            "contradictions_until_stale_unserved": count,
+            "success_before": 0.9,
+            "success_after": 0.675,
+            "probe_share_before": 0.016,
+        }
+
+    learner = {**RUN[1], "drift_by_seed": [report(2, 1, 4, 3), report(1, None, 40, 40)]}
+    floor = {**RUN[0], "drift_by_seed": [report(0, 0, 0, 0), report(0, 0, 0, 0)]}
+    lines = drift([floor, learner, RUN[3]]).splitlines()
+    assert len(lines) == 4  # the head, its rule and the two rows with drift reports
+    assert lines[2].startswith("| No Memory | 0 / 0 | - / - | - / - | - / - | 90% / 90% |")
+    assert lines[3] == (
+        "| PhysMem (full) | 2 / 1 | 1 (4) / never (40) | 3 / 40 | 1 (4) / never (40) "
+        "| 90% / 90% | 68% / 68% | 1.6% / 1.6% |"
+    )
+    assert drift(RUN) == ""
