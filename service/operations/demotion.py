@@ -4,24 +4,24 @@ one that tips it, not at the next cycle.
 
 Between cycles a stale principle keeps steering every decision that reads context: with the
 cycle a debounce away, a robot that keeps meeting the changed physics wastes action after
-action on advice the service already has the evidence to drop. The test here is the cycle's
-window line (``judge_principle``) on the verdicts the cycle will itself attribute: the rule's
-stored window, then the stored experiences it has not been judged on yet (one newest-first pass
-over at most ``PENDING_SCAN`` of them, shared by the request's principles), then the request's
-own, in order. Only a contradiction in the
-request starts the test, so a request that agrees with every principle costs nothing here.
+action on advice the service already has the evidence to drop. The test is the cycle's window
+line (``judge_principle``) on the verdicts the cycle will itself attribute: the rule's stored
+window, then the stored experiences it has not been judged on yet (one newest-first pass over
+at most ``PENDING_SCAN`` of them, shared by the request's principles), then the request's own,
+in order. Only a contradiction in the request starts the test, so a request that agrees with
+every principle it meets costs nothing here.
 
 Only the window line is applied: the record-based lines (the refutation line, the belief that
-the rule is still reliable) need the attribution a cycle does. The record itself is left to the
-cycle, which attributes these experiences to the rule as the hypothesis it now is; its failing
-window keeps it from being promoted again until it recovers. Pinned principles are never
-demoted, and with ``verification`` off nothing is.
+the rule is still reliable) need the attribution a cycle does. The rule's record is shortened
+as any demotion shortens it (``verification.demoted``) and otherwise left to the next cycle,
+which attributes these experiences to the hypothesis it now is; its failing window keeps it
+from being promoted again, or served as a hypothesis, until it recovers. Pinned principles are
+never demoted, and with ``verification`` off nothing is.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from sqlalchemy.orm import Session
 
@@ -44,25 +44,20 @@ PENDING_SCAN = 500
 _PAGE = 50
 
 
-@dataclass(frozen=True, slots=True)
-class Demotion:
-    """A principle to demote: the version it was tested at, and which new row tipped it."""
-
-    rule_id: str
-    version: int
-    row: int
-
-
-def plan(
+def demote(
     session: Session,
     space: SpaceHead,
     config: SpaceConfig,
     tested: Sequence[Sequence[Agreement]],
-) -> list[Demotion]:
-    """The principles the request's new rows demote (each row with the verdicts of the served
-    principles that speak to it), tested in a read transaction."""
+) -> dict[int, list[str]]:
+    """Demote the principles the request's new rows tip over (each row with the verdicts of
+    the served principles that speak to it); the ids demoted, by the row that tipped each.
+
+    Runs in the write transaction, under the space's row lock and before the rows are
+    inserted: every experience another writer committed is in the window, so two writers that
+    each bring a contradiction at once cannot both miss the third."""
     if not config.verification:
-        return []
+        return {}
     t = cycle_settings(config).thresholds
     verdicts: dict[str, list[tuple[int, bool]]] = {}
     views: dict[str, RuleView] = {}
@@ -72,21 +67,35 @@ def plan(
             views[rule.id] = rule
     contradicted = [rid for rid, found in verdicts.items() if not all(ok for _, ok in found)]
     if not contradicted:
-        return []
+        return {}
     watched = [
         stored
-        for stored in RuleRepository(session).by_ids(space.id, contradicted)
-        if not stored.pinned and stored.tier == "principle" and stored.status == "active"
+        for stored in RuleRepository(session).locked(contradicted).values()
+        if stored.space_id == space.id
+        and not stored.pinned
+        and stored.tier == "principle"
+        and stored.status == "active"
     ]
     short = [r for r in watched if len(verdicts[r.id]) < t.demote_window]
     pending = _pending(session, space.id, short, views, t.demote_window) if short else {}
-    found: list[Demotion] = []
-    for stored in watched:
+    done: dict[int, list[str]] = {}
+    now = utcnow()
+    for stored in sorted(watched, key=lambda r: r.id):
         window = [bool(x) for x in stored.recent] + pending.get(stored.id, [])
         tipped = _tipping_row(window, verdicts[stored.id], t)
-        if tipped is not None:
-            found.append(Demotion(stored.id, stored.version, tipped))
-    return found
+        if tipped is None:
+            continue
+        before = snapshot_of(stored)
+        keep_record(stored, demoted(record_of(stored), t, config.initial_confidence))
+        stored.tier, stored.status = "hypothesis", "testing"
+        stored.created_episode = space.episodes_ended  # its time in working memory starts again
+        stored.version += 1
+        stored.updated_at = now
+        record_change(session, stored, "demote", None, before, now, touch=False)
+        done.setdefault(tipped, []).append(stored.id)
+    if done:
+        SpaceRepository(session).touch_rules(space.id)
+    return done
 
 
 def _pending(
@@ -136,31 +145,3 @@ def _tipping_row(window: list[bool], mine: Sequence[tuple[int, bool]], t: Thresh
         if not ok and window[-t.demote_window :].count(False) >= t.demote_contradictions:
             return row
     return None
-
-
-def apply(
-    session: Session, space: SpaceHead, config: SpaceConfig, plans: Sequence[Demotion]
-) -> dict[int, list[str]]:
-    """Demote the planned principles that nobody changed since they were tested; the ids
-    demoted, by the new row that tipped each."""
-    if not plans:
-        return {}
-    t = cycle_settings(config).thresholds
-    rules = RuleRepository(session).locked([p.rule_id for p in plans])
-    now = utcnow()
-    done: dict[int, list[str]] = {}
-    for planned in plans:
-        rule = rules.get(planned.rule_id)
-        if rule is None or rule.version != planned.version or rule.tier != "principle":
-            continue  # edited, demoted or deleted since: the cycle judges it afresh
-        before = snapshot_of(rule)
-        keep_record(rule, demoted(record_of(rule), t, config.initial_confidence))
-        rule.tier, rule.status = "hypothesis", "testing"
-        rule.created_episode = space.episodes_ended  # its time in working memory starts again
-        rule.version += 1
-        rule.updated_at = now
-        record_change(session, rule, "demote", None, before, now, touch=False)
-        done.setdefault(planned.row, []).append(rule.id)
-    if done:
-        SpaceRepository(session).touch_rules(space.id)
-    return done

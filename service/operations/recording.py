@@ -152,7 +152,7 @@ class _Prepared:
     by_index: dict[int, Experience]  # the new rows by their place in the request
     turned: list[dict[str, Any]]  # stored experiences that turned out failures
     surprised: int  # how many of those became surprises
-    demotions: list[demotion.Demotion]  # principles the new rows tip over
+    tested: list[list[Agreement]]  # each new row's verdicts on the served principles
 
 
 def record(
@@ -332,7 +332,6 @@ def _prepare(
         links.turned, rules.by_id if rules else {}, config.resonance
     )
     gamma = config.decay_gamma if config.forgetting else 1.0
-    demotions = demotion.plan(session, space, config, tested)
     return _Prepared(
         space,
         config,
@@ -344,7 +343,7 @@ def _prepare(
         by_index,
         turned,
         surprised,
-        demotions,
+        tested,
     )
 
 
@@ -355,6 +354,7 @@ def _write(session: Session, prepared: _Prepared) -> dict[int, list[str]]:
     # Experiences of one space get their ids under its row lock, so ids follow commit order
     # and a cycle's watermark (the largest id it read) never skips a late commit.
     spaces.lock(space.id)
+    demoted = demotion.demote(session, space, prepared.config, prepared.tested)
     ExperienceRepository(session).add_all(prepared.rows)
     consequences.write(session, space.id, prepared.links, prepared.by_index, prepared.turned)
     surprises = sum(1 for r in prepared.rows if r.surprise) + prepared.surprised
@@ -362,7 +362,7 @@ def _write(session: Session, prepared: _Prepared) -> dict[int, list[str]]:
         spaces.note_surprises(space.id, surprises, utcnow())
     if prepared.resonance:
         _reinforce(session, space, prepared.rows, prepared.gamma)
-    return demotion.apply(session, space, prepared.config, prepared.demotions)
+    return demoted
 
 
 def _reinforce(

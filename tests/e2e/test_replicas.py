@@ -208,3 +208,54 @@ def test_links_written_by_two_replicas_at_once_land_once(
     # Per episode one explicit link and one inferred, however many writers raced.
     assert (tiers["experiences"], tiers["consequences"]) == (3 * episodes, 2 * episodes)
     assert tiers["consequences_inferred"] == episodes
+
+
+def test_contradictions_through_two_replicas_at_once_demote_a_principle_once(
+    replicas: tuple[Server, Server],
+) -> None:
+    a, b = replicas
+    httpx.post(
+        a.url + "/v1/spaces", headers=HEADERS, json={"name": "lab", "task": {"name": "lab"}}
+    ).raise_for_status()
+    rule = httpx.post(
+        a.url + "/v1/spaces/lab/principles",
+        headers=HEADERS,
+        json={
+            "type": "AVOID",
+            "statement": "Lying bricks do not go in.",
+            "actions": ["insert"],
+            "when": {"key": "lying", "op": "eq", "value": True},
+            "confidence": 0.95,
+            "support": 20,
+        },
+    ).json()
+    demoted: list[str] = []
+
+    def write(server: Server, writer: int) -> None:
+        with httpx.Client(base_url=server.url, headers=HEADERS, timeout=30) as client:
+            for n in range(6):  # the physics changed: lying bricks now go in
+                body = experience(n, success=True, episode=f"w{writer}", state={"lying": True})
+                body["client_id"] = f"w{writer}-{n}"
+                answer = client.post("/v1/spaces/lab/experiences", json=body)
+                assert answer.status_code == 201, answer.text
+                demoted.extend(answer.json()["demoted"])
+
+    threads = [threading.Thread(target=write, args=(a if w % 2 else b, w)) for w in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    # Under the space's lock each write sees the others' contradictions: the third of them
+    # demotes it, once, whichever replica took it and whatever the scheduler's cycles did.
+    assert demoted == [rule["id"]]
+    history = httpx.get(
+        f"{a.url}/v1/spaces/lab/hypotheses/{rule['id']}/history", headers=HEADERS
+    ).json()["items"]
+    assert [h["change"] for h in history].count("demote") == 1
+    for server in (a, b):  # neither replica serves it any more
+        context = httpx.get(
+            server.url + "/v1/spaces/lab/context",
+            headers=HEADERS,
+            params={"action_type": "insert", "state": '{"lying": true}'},
+        ).json()
+        assert context["principles"] == []
