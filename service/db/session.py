@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from sqlalchemy import Engine
 from sqlalchemy.orm import Session, sessionmaker
@@ -13,6 +13,7 @@ from service.db.engine import WRITE_OPTION
 
 _CHANGED = "physmem.changed_spaces"
 _DELETED = "physmem.deleted_spaces"
+_PATCHED = "physmem.patched_spaces"
 
 
 @dataclass(frozen=True)
@@ -21,6 +22,16 @@ class Committed:
 
     changed: frozenset[int]
     deleted: frozenset[int]
+    # Spaces whose rules this write changed by a known few rows: the rules revision it moved
+    # them to (from the one before), and those rows as committed. A process holding the
+    # space's snapshot at the revision before may patch it rather than build it again.
+    patched: Mapping[int, tuple[int, tuple[object, ...]]] = field(default_factory=dict)
+
+
+def note_patch(session: Session, space_id: int, revision: int, rows: Sequence[object]) -> None:
+    """Record that this transaction moved a space's rules to ``revision`` (from the one
+    before) by changing exactly ``rows``, and nothing else of its rules."""
+    session.info.setdefault(_PATCHED, {})[space_id] = (revision, tuple(rows))
 
 
 def note_changed(session: Session, space_id: int, *, deleted: bool = False) -> None:
@@ -53,14 +64,17 @@ class Database:
                 session.commit()
                 changed = session.info.pop(_CHANGED, None)
                 deleted = session.info.pop(_DELETED, set())
+                patched = session.info.pop(_PATCHED, {})
                 if changed:
-                    committed = Committed(frozenset(changed), frozenset(deleted))
+                    committed = Committed(frozenset(changed), frozenset(deleted), patched)
                     for listener in self._committed:
                         listener(committed)
             else:
                 session.rollback()
         except BaseException:
             session.rollback()
+            for key in (_CHANGED, _DELETED, _PATCHED):
+                session.info.pop(key, None)
             raise
         finally:
             session.close()

@@ -13,10 +13,15 @@ every principle it meets costs nothing here.
 
 Only the window line is applied: the record-based lines (the refutation line, the belief that
 the rule is still reliable) need the attribution a cycle does. The rule's record is shortened
-as any demotion shortens it (``verification.demoted``) and otherwise left to the next cycle,
-which attributes these experiences to the hypothesis it now is; its failing window keeps it
-from being promoted again, or served as a hypothesis, until it recovers. Pinned principles are
-never demoted, and with ``verification`` off nothing is.
+as any demotion shortens it (``verification.demoted``) and otherwise left to the next cycle
+(the surprises ask for one), which attributes these experiences to the hypothesis it now is.
+Until then it is offered as a hypothesis under test; from then on its failing window keeps it
+from being promoted again, or offered, until it recovers. Pinned principles are never
+demoted, and with ``verification`` off nothing is.
+
+The write moves the rules revision, as every change to what is served does; this process
+patches its snapshot with the demoted rows (``served.patched``) instead of building it again,
+which at 10,000 rules is a few hundredths of a second against about half a second.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from collections.abc import Sequence
 from sqlalchemy.orm import Session
 
 from service.db.base import utcnow
+from service.db.session import note_patch
 from service.loop.resonance import Agreement
 from service.loop.rules import Observed, RuleView, consistent
 from service.loop.verification import Thresholds, demoted
@@ -79,6 +85,7 @@ def demote(
     short = [r for r in watched if len(verdicts[r.id]) < t.demote_window]
     pending = _pending(session, space.id, short, views, t.demote_window) if short else {}
     done: dict[int, list[str]] = {}
+    changed: list[Rule] = []
     now = utcnow()
     for stored in sorted(watched, key=lambda r: r.id):
         window = [bool(x) for x in stored.recent] + pending.get(stored.id, [])
@@ -93,8 +100,12 @@ def demote(
         stored.updated_at = now
         record_change(session, stored, "demote", None, before, now, touch=False)
         done.setdefault(tipped, []).append(stored.id)
+        changed.append(stored)
     if done:
-        SpaceRepository(session).touch_rules(space.id)
+        spaces = SpaceRepository(session)
+        spaces.touch_rules(space.id)
+        # Only these rows changed: this process patches its snapshot instead of building it.
+        note_patch(session, space.id, spaces.rules_revision(space.id), changed)
     return done
 
 

@@ -15,7 +15,7 @@ import time
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,7 +29,7 @@ from service.loop.rules import RuleView, index_key
 from service.models import Rule, Space
 from service.operations.probes import ProbeDesk
 from service.operations.rules import view
-from service.repositories.rules import RuleRepository
+from service.repositories.rules import SERVED, RuleRepository
 from service.repositories.spaces import SpaceHead
 
 
@@ -172,6 +172,27 @@ def _indexed(
     )
 
 
+def patched(snapshot: Snapshot, rows: Sequence[Rule]) -> Snapshot:
+    """The snapshot with ``rows`` as they are now: each in its place if it is still served,
+    taken out if not, added at the end if it is new. Indexing the rules again costs a small
+    part of building them (no rows to load, no predicate to compile), and the statements'
+    vectors carry over when no statement changed."""
+    changed = {row.id: row for row in rows}
+    data: list[ServedRuleData] = []
+    for rule in snapshot.rules:
+        row = changed.pop(rule.id, None)
+        if row is None:
+            data.append(rule)
+        elif (row.tier, row.status) in SERVED:
+            data.append(_data(row))
+    data.extend(_data(row) for row in changed.values() if (row.tier, row.status) in SERVED)
+    same = len(data) == len(snapshot.rules) and all(
+        new.statement == old.statement for new, old in zip(data, snapshot.rules, strict=True)
+    )
+    statements = snapshot.statements if same else StatementVectors([r.statement for r in data])
+    return _indexed(tuple(data), snapshot.clock, statements)
+
+
 def _revived(snapshot: Snapshot, vitals: Mapping[str, tuple[float, int]], clock: int) -> Snapshot:
     """The snapshot with the importance and reinforcement its rules have now."""
 
@@ -241,12 +262,24 @@ class ServedCache:
 
     def forget(self, committed: Committed) -> None:
         """Called after each commit that changed some space: drop the deleted ones (a new
-        space may be given a deleted one's id)."""
+        space may be given a deleted one's id), and patch the snapshots a write moved on by
+        a few rows from the revision they hold."""
         with self._lock:
             for space_id in committed.deleted:
                 self._entries.pop(space_id, None)
                 self._building.pop(space_id, None)
                 self.probes.forget(space_id)
+            patches = [
+                (space_id, revision, rows, self._entries[space_id][1])
+                for space_id, (revision, rows) in committed.patched.items()
+                if space_id in self._entries and self._entries[space_id][0] == revision - 1
+            ]
+        for space_id, revision, rows, snapshot in patches:
+            fresh = patched(snapshot, [cast(Rule, row) for row in rows])
+            with self._lock:
+                entry = self._entries.get(space_id)
+                if entry is not None and entry[0] == revision - 1:
+                    self._entries[space_id] = (revision, fresh)
 
     def peek(self, space: SpaceHead) -> Snapshot | None:
         """The snapshot to serve if this process holds a current one, else None."""

@@ -98,6 +98,11 @@ class SpaceRepository:
             .values(pending_surprises=Space.pending_surprises + count, last_surprise_at=at)
         )
 
+    def rules_revision(self, space_id: int) -> int:
+        return int(
+            self.session.scalars(select(Space.rules_revision).where(Space.id == space_id)).one()
+        )
+
     def touch_rules(self, space_id: int) -> None:
         """Mark the space's rules as changed, for every replica's cache."""
         note_changed(self.session, space_id)

@@ -85,6 +85,38 @@ def test_writes_through_this_replica_are_served_at_once(migrated: Settings) -> N
         assert api.get("/v1/spaces/lab/context").status_code == 404
 
 
+def test_a_demotion_on_record_patches_this_replicas_rules_instead_of_reading_them(
+    migrated: Settings,
+) -> None:
+    with replica(migrated, space_cache_seconds=600) as (api, statements):
+        api.space()
+        jams = principle(
+            api, "Slot three jams.", when={"key": "slot", "op": "eq", "value": 3}, support=20
+        )
+        principle(api, "Red blocks.", when={"key": "blocked_by", "op": "nonempty"})
+        assert sorted(served(api)) == ["Red blocks.", "Slot three jams."]
+        state = {"slot": 3, "blocked_by": []}  # slot three no longer jams
+        for n in range(3):
+            body = experience(n, success=True, state=state, episode="d")
+            answer = api.post("/v1/spaces/lab/experiences", json=body)
+            assert answer.status_code == 201, answer.text
+        assert answer.json()["demoted"] == [jams]
+        statements.clear()
+        assert served(api) == ["Red blocks."]
+        assert not any("FROM rules" in sql for sql in statements), statements
+        # Until a cycle attributes the three to it, it is offered as a hypothesis under test.
+        hypotheses = api.get(
+            "/v1/spaces/lab/context", params={"action_type": "insert", "state": STATE}
+        ).json()["hypotheses"]
+        assert [h["id"] for h in hypotheses] == [jams]
+        assert api.post("/v1/spaces/lab/consolidate").status_code == 200
+        assert served(api) == ["Red blocks."]
+        hypotheses = api.get(
+            "/v1/spaces/lab/context", params={"action_type": "insert", "state": STATE}
+        ).json()["hypotheses"]
+        assert hypotheses == []  # then its failing window keeps it out
+
+
 def test_the_episode_clock_reaches_the_served_importance(migrated: Settings) -> None:
     with replica(migrated, space_cache_seconds=600) as (api, _):
         api.space(decay_gamma=0.5)

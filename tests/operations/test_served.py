@@ -7,7 +7,7 @@ from typing import Any
 
 from service.models import Rule
 from service.operations.context import _applies
-from service.operations.served import build
+from service.operations.served import build, patched
 
 
 def _rule(n: int, when: dict[str, Any], actions: list[str]) -> Rule:
@@ -65,3 +65,26 @@ def test_candidates_lose_no_rule_that_applies() -> None:
         assert {
             i for i in narrowed if _applies(snapshot.by_id[i].view, action, state)
         } == everything
+
+
+def test_a_patched_snapshot_is_the_one_a_build_of_the_same_rows_gives() -> None:
+    slot = {"key": "slot", "op": "eq", "value": 1}
+    blocked = {"key": "c", "op": "nonempty"}
+    rules = [_rule(n, slot if n % 2 else blocked, ["insert"]) for n in range(6)]
+    before = build(rules)
+    demoted = _rule(1, slot, ["insert"])
+    demoted.tier, demoted.status = "hypothesis", "testing"
+    retired = _rule(2, blocked, ["insert"])
+    retired.status = "retired"
+    new = _rule(9, blocked, ["insert"])
+    after = patched(before, [demoted, retired, new])
+    rows = [demoted if r.id == "r1" else r for r in rules if r.id != "r2"] + [new]
+    rebuilt = build(rows)
+    assert [r.id for r in after.rules] == [r.id for r in rebuilt.rules]
+    assert after.by_id["r1"].tier == "hypothesis"
+    for state in ({"action_type": "insert", "slot": 1}, {"action_type": "insert", "c": [1]}):
+        ids = [r.id for r in after.candidates("insert", state)]
+        assert ids == [r.id for r in rebuilt.candidates("insert", state)]
+    assert after.statements is not before.statements  # a rule left: vectors made again
+    kept = patched(before, [demoted])
+    assert kept.statements is before.statements  # same statements in the same places
