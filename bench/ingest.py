@@ -3,6 +3,10 @@
 python -m bench.ingest [--count 20000] [--batch 500] [--database-url postgresql://...]
     [--principles 10000 --mix equality|realistic]  (served rules each experience is checked
     against for its resonance; the shapes: bench/rule_mix.py)
+    [--outcomes coin|failure]  (coin: a third of the inserts work, so every principle, all of
+    them AVOIDs, is contradicted a third of the time it speaks and is demoted as its window
+    fills with contradictions, as the physics changing under all of them at once would do;
+    failure: every insert fails, as the principles say, the steady state of rules that hold)
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from bench._server import save_results, service
 from bench.rule_mix import MIXES, principles, state
 
 
-def _items(prefix: str, n: int, mix: str | None) -> list[dict[str, Any]]:
+def _items(prefix: str, n: int, mix: str | None, outcomes: str = "coin") -> list[dict[str, Any]]:
     rng = random.Random(prefix)
     return [
         {
@@ -28,7 +32,7 @@ def _items(prefix: str, n: int, mix: str | None) -> list[dict[str, Any]]:
             "episode": str(i // 20),
             "step": i % 20,
             "action": {"type": "insert"},
-            "outcome": {"success": i % 3 == 0},
+            "outcome": {"success": outcomes == "coin" and i % 3 == 0},
             "symbolic_state": state(rng)
             if mix == "realistic"
             else {
@@ -49,6 +53,7 @@ def main() -> None:
     parser.add_argument("--database-url")
     parser.add_argument("--principles", type=int, default=0, help="imported before timing")
     parser.add_argument("--mix", default="equality", choices=MIXES)
+    parser.add_argument("--outcomes", default="coin", choices=("coin", "failure"))
     parser.add_argument("--out", default="bench/results/ingest.json")
     args = parser.parse_args()
     with (
@@ -70,12 +75,12 @@ def main() -> None:
             client.post(
                 "/v1/spaces/ingest/import", json={"principles": rules[start : start + 5000]}
             ).raise_for_status()
-        single = _items("s", args.single, args.mix)
+        single = _items("s", args.single, args.mix, args.outcomes)
         started = time.perf_counter()
         for item in single:
             client.post("/v1/spaces/ingest/experiences", json=item).raise_for_status()
         single_rate = len(single) / (time.perf_counter() - started)
-        batched = _items("b", args.count, args.mix)
+        batched = _items("b", args.count, args.mix, args.outcomes)
         started = time.perf_counter()
         for start in range(0, len(batched), args.batch):
             client.post(
@@ -87,6 +92,7 @@ def main() -> None:
         "database": "postgresql" if args.database_url else "sqlite",
         "principles": args.principles,
         "mix": args.mix,
+        "outcomes": args.outcomes,
         "single_per_s": round(single_rate, 1),
         "batched_per_s": round(batch_rate, 1),
         "batch": args.batch,
@@ -95,11 +101,12 @@ def main() -> None:
     print(json.dumps(result))
     out = Path(args.out)
     previous = json.loads(out.read_text()) if out.exists() else []
-    same = ("database", "principles", "mix")
+    same = ("database", "principles", "mix", "outcomes")
+    defaults = ("", 0, "equality", "coin")
     kept = [
         r
         for r in previous
-        if any(r.get(k, d) != result[k] for k, d in zip(same, ("", 0, "equality"), strict=True))
+        if any(r.get(k, d) != result[k] for k, d in zip(same, defaults, strict=True))
     ]
     save_results(out, [*kept, result])
 

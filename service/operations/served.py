@@ -178,6 +178,9 @@ def patched(snapshot: Snapshot, rows: Sequence[Rule]) -> Snapshot:
     part of building them (no rows to load, no predicate to compile), and the statements'
     vectors carry over when no statement changed."""
     changed = {row.id: row for row in rows}
+    moved = _moved_in_place(snapshot, changed)
+    if moved is not None:
+        return moved
     data: list[ServedRuleData] = []
     for rule in snapshot.rules:
         row = changed.pop(rule.id, None)
@@ -191,6 +194,41 @@ def patched(snapshot: Snapshot, rows: Sequence[Rule]) -> Snapshot:
     )
     statements = snapshot.statements if same else StatementVectors([r.statement for r in data])
     return _indexed(tuple(data), snapshot.clock, statements)
+
+
+def _moved_in_place(snapshot: Snapshot, changed: Mapping[str, Rule]) -> Snapshot | None:
+    """The patched snapshot when every changed row is still served and says the same thing
+    (its condition, actions, arms and statement unchanged: a demotion, a new confidence),
+    else None. Then every index keeps its positions, and only the entries are swapped."""
+    fresh: dict[str, ServedRuleData] = {}
+    for rule_id, row in changed.items():
+        old = snapshot.by_id.get(rule_id)
+        if (
+            old is None
+            or (row.tier, row.status) not in SERVED
+            or row.when != old.when
+            or tuple(row.actions) != old.actions
+            or row.statement != old.statement
+            or row.arms
+            or old.view.arms
+        ):
+            return None
+        fresh[rule_id] = _data(row)
+
+    def swap(rules: Sequence[ServedRuleData]) -> tuple[ServedRuleData, ...]:
+        return tuple(fresh.get(r.id, r) for r in rules)
+
+    touched = {action for r in fresh.values() for action in (r.actions or (None,))}
+    return replace(
+        snapshot,
+        rules=swap(snapshot.rules),
+        by_id={**snapshot.by_id, **fresh},
+        loose={a: swap(v) if a in touched else v for a, v in snapshot.loose.items()},
+        keyed={
+            a: {k: swap(v) for k, v in groups.items()} if a in touched else groups
+            for a, groups in snapshot.keyed.items()
+        },
+    )
 
 
 def _revived(snapshot: Snapshot, vitals: Mapping[str, tuple[float, int]], clock: int) -> Snapshot:

@@ -88,3 +88,8 @@ def test_a_patched_snapshot_is_the_one_a_build_of_the_same_rows_gives() -> None:
     assert after.statements is not before.statements  # a rule left: vectors made again
     kept = patched(before, [demoted])
     assert kept.statements is before.statements  # same statements in the same places
+    same = build([demoted if r.id == "r1" else r for r in rules])
+    assert kept.by_id["r1"].tier == "hypothesis"
+    for state in ({"action_type": "insert", "slot": 1}, {"action_type": "insert", "c": [1]}):
+        found = [(r.id, r.tier) for r in kept.candidates("insert", state)]
+        assert found == [(r.id, r.tier) for r in same.candidates("insert", state)]
