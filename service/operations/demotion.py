@@ -40,7 +40,7 @@ from service.operations.consolidation import cycle_settings
 from service.operations.rules import keep_record, record_change, record_of
 from service.operations.rules import snapshot as snapshot_of
 from service.repositories.experiences import ExperienceRepository
-from service.repositories.rules import RuleRepository
+from service.repositories.rules import RuleRepository, RuleWindow
 from service.repositories.spaces import SpaceHead, SpaceRepository
 from service.schemas.space import SpaceConfig
 
@@ -74,24 +74,38 @@ def demote(
     contradicted = [rid for rid, found in verdicts.items() if not all(ok for _, ok in found)]
     if not contradicted:
         return {}
-    watched = [
-        stored
-        for stored in RuleRepository(session).locked(contradicted).values()
-        if stored.space_id == space.id
-        and not stored.pinned
-        and stored.tier == "principle"
-        and stored.status == "active"
-    ]
-    short = [r for r in watched if len(verdicts[r.id]) < t.demote_window]
+    # Under the space's row lock the loop and operators' edits leave its rules alone: read
+    # what the test needs (the window, how far each was judged), and load and lock whole rows
+    # only for those it demotes.
+    repository = RuleRepository(session)
+    watched = repository.windows(space.id, contradicted)
+    short = [w for w in watched if len(verdicts[w.id]) < t.demote_window]
     pending = _pending(session, space.id, short, views, t.demote_window) if short else {}
+    tipping: dict[str, int] = {}
+    for found in watched:
+        window = [*found.recent, *pending.get(found.id, [])]
+        tipped = _tipping_row(window, verdicts[found.id], t)
+        if tipped is not None:
+            tipping[found.id] = tipped
+    if not tipping:
+        return {}
     done: dict[int, list[str]] = {}
     changed: list[Rule] = []
     now = utcnow()
-    for stored in sorted(watched, key=lambda r: r.id):
-        window = [bool(x) for x in stored.recent] + pending.get(stored.id, [])
-        tipped = _tipping_row(window, verdicts[stored.id], t)
-        if tipped is None:
-            continue
+    rows = repository.locked(tipping)
+    for rule_id in sorted(tipping):
+        stored = rows.get(rule_id)
+        if (
+            stored is None
+            or stored.pinned
+            or (stored.tier, stored.status)
+            != (
+                "principle",
+                "active",
+            )
+        ):
+            continue  # an import that does not take the space's lock changed it meanwhile
+        tipped = tipping[rule_id]
         before = snapshot_of(stored)
         keep_record(stored, demoted(record_of(stored), t, config.initial_confidence))
         stored.tier, stored.status = "hypothesis", "testing"
@@ -112,7 +126,7 @@ def demote(
 def _pending(
     session: Session,
     space_id: int,
-    rules: Sequence[Rule],
+    rules: Sequence[RuleWindow],
     views: dict[str, RuleView],
     wanted: int,
 ) -> dict[str, list[bool]]:

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
+from dataclasses import dataclass
 from datetime import datetime
 from typing import Any
 
@@ -27,6 +28,13 @@ def sort_value(rule: Rule, sort: str) -> Any:
     return getattr(rule, _COLUMNS[sort].key)
 
 
+@dataclass(frozen=True, slots=True)
+class RuleWindow:
+    id: str
+    recent: tuple[bool, ...]
+    attributed_through: int
+
+
 class RuleRepository:
     def __init__(self, session: Session) -> None:
         self.session = session
@@ -36,6 +44,22 @@ class RuleRepository:
             return {}
         rows = self.session.scalars(select(Rule).where(Rule.id.in_(ids)).with_for_update())
         return {rule.id: rule for rule in rows}
+
+    def windows(self, space_id: int, ids: Collection[str]) -> list[RuleWindow]:
+        """What a demotion test reads of the served principles among ``ids``: their recent
+        window and how far they have been judged, without loading whole rows."""
+        if not ids:
+            return []
+        rows = self.session.execute(
+            select(Rule.id, Rule.recent, Rule.attributed_through).where(
+                Rule.id.in_(ids),
+                Rule.space_id == space_id,
+                Rule.tier == "principle",
+                Rule.status == "active",
+                Rule.pinned.is_(False),
+            )
+        )
+        return [RuleWindow(str(i), tuple(bool(x) for x in r), int(a)) for i, r, a in rows]
 
     def get(self, space_id: int, rule_id: str, *, lock: bool = False) -> Rule | None:
         query = select(Rule).where(Rule.space_id == space_id, Rule.id == rule_id)
