@@ -32,6 +32,7 @@ from sqlalchemy.orm import Session
 
 from service.db.base import utcnow
 from service.db.session import note_patch
+from service.loop.gates import StateIndex
 from service.loop.resonance import Agreement
 from service.loop.rules import Observed, RuleView, consistent
 from service.loop.verification import Thresholds, demoted
@@ -147,20 +148,29 @@ def _pending(
     scanned = 0
     while waiting and scanned < PENDING_SCAN:
         page = experiences.newest_since(space_id, after, actions, before, _PAGE)
-        for eid, action_type, state, success in page:
-            observed = Observed(action_type, state, success)
-            for rule in waiting:
+        if not page:
+            break
+        # Each rule meets only the experiences of the page its gates let through.
+        index = StateIndex([state for _, _, state, _ in page])
+        everything = range(len(page))
+        for rule in waiting:
+            view = views[rule.id]
+            meets = everything if view.gates is None else sorted(index.passing(view.gates))
+            for position in meets:  # newest first, as the page is
+                eid, action_type, state, success = page[position]
                 if eid <= rule.attributed_through:
-                    continue
-                ok = consistent(views[rule.id], observed)
+                    break
+                ok = consistent(view, Observed(action_type, state, success))
                 if ok is not None:
                     newest_first[rule.id].append(ok)
-            before = eid
+                    if len(newest_first[rule.id]) >= wanted:
+                        break
+        before = page[-1][0]
         waiting = [r for r in waiting if len(newest_first[r.id]) < wanted]
         scanned += len(page)
         if len(page) < _PAGE:
             break
-    return {rid: list(reversed(found[:wanted])) for rid, found in newest_first.items()}
+    return {rid: list(reversed(found)) for rid, found in newest_first.items()}
 
 
 def _tipping_row(window: list[bool], mine: Sequence[tuple[int, bool]], t: Thresholds) -> int | None:
