@@ -233,8 +233,13 @@ def drift(results: Sequence[dict[str, Any]]) -> str:
                 for d in seeds
             ),
         ]
-        lines.append(f"| {label(result['condition'])} | " + " | ".join(cells) + " |")
+        name = DRIFT_CEILING if result["condition"] == CEILING else label(result["condition"])
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+# Under a drift the true laws are fixed rules that turn partly false: no upper bound then.
+DRIFT_CEILING = "Oracle rules (fixed, true before the drift)"
 
 
 def _by_seed(seeds: Sequence[dict[str, Any]], until: str) -> str:
