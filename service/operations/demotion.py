@@ -9,7 +9,10 @@ line (``judge_principle``) on the verdicts the cycle will itself attribute: the 
 window, then the stored experiences it has not been judged on yet (one newest-first pass over
 at most ``PENDING_SCAN`` of them, shared by the request's principles), then the request's own,
 in order. Only a contradiction in the request starts the test, so a request that agrees with
-every principle it meets costs nothing here.
+every principle it meets costs nothing here. The verdicts are on eventual outcomes as far as
+the request knows them (a row blamed by a later row of the same request is a failure); a late
+consequence that turns an experience stored earlier into a failure is left to the cycle,
+which re-judges it.
 
 Only the window line is applied: the record-based lines (the refutation line, the belief that
 the rule is still reliable) need the attribution a cycle does. The rule's record is shortened
