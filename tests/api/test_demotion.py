@@ -7,17 +7,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
+from tests.api.test_probes import AVOID_LYING, LYING
 from tests.conftest import Api, experience
-
-LYING = {"action_type": "insert", "lying": True}
-AVOID_LYING = {
-    "type": "AVOID",
-    "statement": "Do not insert a brick that lies on its side.",
-    "actions": ["insert"],
-    "when": {"key": "lying", "op": "eq", "value": True},
-    "confidence": 0.95,
-    "support": 20,
-}
 
 
 def _principles(api: Api) -> list[str]:
