@@ -120,10 +120,9 @@ def demote(
         done.setdefault(tipped, []).append(stored.id)
         changed.append(stored)
     if done:
-        spaces = SpaceRepository(session)
-        spaces.touch_rules(space.id)
+        revision = SpaceRepository(session).touch_rules(space.id)
         # Only these rows changed: this process patches its snapshot instead of building it.
-        note_patch(session, space.id, spaces.rules_revision(space.id), changed)
+        note_patch(session, space.id, revision, changed)
     return done
 
 

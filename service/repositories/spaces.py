@@ -98,20 +98,18 @@ class SpaceRepository:
             .values(pending_surprises=Space.pending_surprises + count, last_surprise_at=at)
         )
 
-    def rules_revision(self, space_id: int) -> int:
-        return int(
-            self.session.scalars(select(Space.rules_revision).where(Space.id == space_id)).one()
-        )
-
-    def touch_rules(self, space_id: int) -> None:
-        """Mark the space's rules as changed, for every replica's cache."""
+    def touch_rules(self, space_id: int) -> int:
+        """Mark the space's rules as changed, for every replica's cache; the revision they
+        are at now."""
         note_changed(self.session, space_id)
-        self.session.execute(
+        revision = self.session.scalars(
             update(Space)
             .where(Space.id == space_id)
             .values(rules_revision=Space.rules_revision + 1)
+            .returning(Space.rules_revision)
             .execution_options(synchronize_session=False)
-        )
+        ).one()
+        return int(revision)
 
     def advance_clock(self, space_id: int) -> int:
         note_changed(self.session, space_id)

@@ -9,6 +9,7 @@ import time
 from collections.abc import Iterator
 from datetime import datetime, timedelta
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
@@ -30,22 +31,26 @@ def replicas(database_url: str, tmp_path: Path) -> Iterator[tuple[Server, Server
     second.stop()
 
 
+def _lab_with_principle(
+    server: Server, statement: str, when: dict[str, Any], **fields: Any
+) -> dict[str, Any]:
+    """A space "lab" with one AVOID principle about inserts; the principle as created."""
+    httpx.post(
+        server.url + "/v1/spaces", headers=HEADERS, json={"name": "lab", "task": {"name": "lab"}}
+    ).raise_for_status()
+    body = {"type": "AVOID", "statement": statement, "actions": ["insert"], "when": when}
+    answer = httpx.post(
+        server.url + "/v1/spaces/lab/principles", headers=HEADERS, json={**body, **fields}
+    )
+    answer.raise_for_status()
+    return dict(answer.json())
+
+
 def test_reinforcement_counts_survive_concurrent_writers(replicas: tuple[Server, Server]) -> None:
     a, b = replicas
-    httpx.post(
-        a.url + "/v1/spaces", headers=HEADERS, json={"name": "lab", "task": {"name": "lab"}}
-    ).raise_for_status()
-    rule = httpx.post(
-        a.url + "/v1/spaces/lab/principles",
-        headers=HEADERS,
-        json={
-            "type": "AVOID",
-            "statement": "Blocked inserts fail.",
-            "actions": ["insert"],
-            "when": {"key": "blocked", "op": "eq", "value": True},
-            "pinned": True,
-        },
-    ).json()
+    rule = _lab_with_principle(
+        a, "Blocked inserts fail.", {"key": "blocked", "op": "eq", "value": True}, pinned=True
+    )
     per_writer = 40
 
     def write(server: Server, writer: int) -> None:
@@ -214,21 +219,13 @@ def test_contradictions_through_two_replicas_at_once_demote_a_principle_once(
     replicas: tuple[Server, Server],
 ) -> None:
     a, b = replicas
-    httpx.post(
-        a.url + "/v1/spaces", headers=HEADERS, json={"name": "lab", "task": {"name": "lab"}}
-    ).raise_for_status()
-    rule = httpx.post(
-        a.url + "/v1/spaces/lab/principles",
-        headers=HEADERS,
-        json={
-            "type": "AVOID",
-            "statement": "Lying bricks do not go in.",
-            "actions": ["insert"],
-            "when": {"key": "lying", "op": "eq", "value": True},
-            "confidence": 0.95,
-            "support": 20,
-        },
-    ).json()
+    rule = _lab_with_principle(
+        a,
+        "Lying bricks do not go in.",
+        {"key": "lying", "op": "eq", "value": True},
+        confidence=0.95,
+        support=20,
+    )
     demoted: list[str] = []
 
     def write(server: Server, writer: int) -> None:
