@@ -307,6 +307,9 @@ def test_pin_retire_restore_and_history(page: Any, seeded: Seeded) -> None:
     row = _row(page, seeded.rules[1])
     row.get_by_role("button", name="Pin").click()
     sync_api.expect(row).to_contain_text("active, pinned")
+    # What was done stays in the status line beside the page count.
+    sync_api.expect(page.locator("#status")).to_contain_text(f"Saved {seeded.rules[1]}")
+    sync_api.expect(page.locator("#status")).to_contain_text("on page 1")
     assert seeded.rule(seeded.rules[1])[0]["pinned"] is True
     row.get_by_role("button", name="Retire").click()
     sync_api.expect(row.get_by_role("button", name="Restore")).to_be_visible()
@@ -331,6 +334,7 @@ def test_pin_retire_restore_and_history(page: Any, seeded: Seeded) -> None:
     delete.click()
     page.get_by_role("button", name="Confirm delete").click()
     sync_api.expect(_row(page, seeded.rules[2])).to_have_count(0)
+    sync_api.expect(page.locator("#status")).to_contain_text(f"Deleted {seeded.rules[2]}")
     with seeded.http() as http:
         gone = http.get(f"/v1/spaces/{SPACE}/principles/{seeded.rules[2]}")
     assert gone.status_code == 404
@@ -463,6 +467,7 @@ def test_principles_are_filtered_and_paged_by_the_service(page: Any, seeded: See
     # The service sorts across pages: page 2 goes on where page 1 stopped.
     page.get_by_label("Sort by").select_option("contradict")
     page.get_by_label("Sort by").select_option("confidence")
+    # The status reads "Loading" until the answer to the last sort is on screen.
     sync_api.expect(page.locator("#status")).to_contain_text("on page 1")
     bars = page.locator("#principles-list .bar-wrap .num")
     sync_api.expect(bars).to_have_count(5)

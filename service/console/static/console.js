@@ -200,13 +200,15 @@ function show(view) {
 }
 
 // Principles: filtered and paged by the service; the sort orders the page in view.
-async function loadPrinciples(cursor, reset = false) {
+// `note` (what was just done) stays in the status line beside the page count.
+async function loadPrinciples(cursor, reset = false, note = "") {
   const p = state.principles;
   if (reset) p.cursors = [null];
   // Only the latest request's answer is shown: a slower answer to an earlier filter or sort
   // must not bring back its rows, nor its cursor for the next page.
   const asked = (p.asked = (p.asked || 0) + 1);
   const order = $("p-sort").value;
+  say("Loading principles…");
   const result = await api("GET", spacePath("/principles") + query({
     status: $("p-status").value, action_type: $("p-action").value.trim(),
     limit: $("p-limit").value, cursor, sort: SERVER_SORTS.has(order) ? order : "created",
@@ -218,7 +220,8 @@ async function loadPrinciples(cursor, reset = false) {
   $("p-next").disabled = !p.next;
   $("p-prev").disabled = p.cursors.length < 2;
   renderPrinciples();
-  say(`${p.items.length} principle(s) on page ${p.cursors.length}`);
+  const page = `${p.items.length} principle(s) on page ${p.cursors.length}`;
+  say(note ? `${note}. ${page}` : page);
 }
 
 // Orders the service keeps across pages; the others sort the page on screen.
@@ -275,8 +278,7 @@ async function change(id, patch) {
   if (!current.ok) return;
   const result = await api("PATCH", spacePath(`/principles/${encodeURIComponent(id)}`),
     { body: patch, ifMatch: current.etag });
-  say(result.ok ? `Saved ${id}: ${JSON.stringify(patch)}` : `Not saved: ${errorText(result)}`);
-  await reloadPage();
+  await reloadPage(result.ok ? `Saved ${id}: ${JSON.stringify(patch)}` : `Not saved: ${errorText(result)}`);
 }
 
 async function remove(id, button) {
@@ -289,13 +291,12 @@ async function remove(id, button) {
   if (!current.ok) return;
   const result = await api("DELETE", spacePath(`/principles/${encodeURIComponent(id)}`),
     { ifMatch: current.etag });
-  say(result.ok ? `Deleted ${id}` : `Not deleted: ${errorText(result)}`);
-  await reloadPage();
+  await reloadPage(result.ok ? `Deleted ${id}` : `Not deleted: ${errorText(result)}`);
 }
 
-function reloadPage() {
+function reloadPage(note = "") {
   const cursors = state.principles.cursors;
-  return loadPrinciples(cursors[cursors.length - 1]);
+  return loadPrinciples(cursors[cursors.length - 1], false, note);
 }
 
 function detail(title, ...body) {
@@ -331,9 +332,8 @@ async function save(id, mine, etag, error) {
   const result = await api("PATCH", spacePath(`/principles/${encodeURIComponent(id)}`),
     { body: mine, ifMatch: etag });
   if (result.ok) {
-    say(`Saved ${id}`);
     $("rule-detail").replaceChildren();
-    return reloadPage();
+    return reloadPage(`Saved ${id}`);
   }
   if (result.status !== 412) {
     error.textContent = errorText(result);
@@ -354,8 +354,7 @@ async function save(id, mine, etag, error) {
         text: "Overwrite with mine" }),
       el("button", { type: "button", onclick: () => {
         $("rule-detail").replaceChildren();
-        say(`Kept their version of ${id}`);
-        reloadPage();
+        reloadPage(`Kept their version of ${id}`);
       }, text: "Take theirs" })),
     error);
 }
