@@ -100,14 +100,18 @@ def features(cases: Sequence[Case]) -> dict[str, list[Any]]:
 
 
 def _edge(low: float, high: float) -> float:
-    """The shortest decimal in (low, high], near their midpoint: a threshold that puts ``high``
-    on one side and ``low`` on the other, as far from both as a round number allows."""
+    """The shortest decimal in the middle half of (low, high]: a threshold that puts ``high``
+    on one side and ``low`` on the other, about as far from both as it can be. (Between 1.9
+    and 3.22 that is 2.6, not 3: the shortest decimal anywhere in the gap would put the edge
+    near one side of it, and a law at 2.5 would be drafted as "3 or more", missing a fifth
+    of the cases it speaks of.)"""
     middle = (low + high) / 2
-    for digits in range(1, 8):
+    slack = (high - low) / 4
+    for digits in range(1, 16):
         rounded = float(f"{middle:.{digits}g}")
-        if low < rounded <= high:
+        if low < rounded <= high and abs(rounded - middle) <= slack:
             return rounded
-    return high
+    return middle if low < middle <= high else high
 
 
 @dataclass(frozen=True)

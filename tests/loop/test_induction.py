@@ -327,3 +327,66 @@ def test_a_law_of_three_parts_is_found_within_an_impure_pair() -> None:
         )
 
     assert sum(found(seed) for seed in range(6)) >= 5
+
+
+def test_a_threshold_sits_in_the_middle_of_the_gap_not_at_its_round_edge() -> None:
+    # A rotation fails above 2.5 kg; the readings seen leave a gap from 1.9 to 3.22. The
+    # shortest decimal anywhere in it is 3, which would leave out the cases from 2.5 to 3;
+    # the edge goes in the middle half of the gap instead.
+    weights = [0.15, 0.91, 1.83, 1.84, 1.88, 1.9, 3.22, 3.73, 4.24, 4.4, 4.6]
+    made = [Case(i, "rotate", {"weight": w}, w <= 2.5) for i, w in enumerate(weights)]
+    (avoid,) = [d for d in InductionDrafter().draft(brief(made)) if d.expect == "failure"]
+    assert avoid.when["op"] == "ge"
+    low, high = 1.9, 3.22
+    middle, quarter = (low + high) / 2, (high - low) / 4
+    assert abs(avoid.when["value"] - middle) <= quarter
+    assert avoid.when["value"] == 2.6
+
+
+def test_a_condition_must_explain_a_member_of_the_cluster() -> None:
+    # The cluster holds only a success at 1.9 kg. "Fails at 1.89 or more" matches it, but
+    # is wrong about it: matching a member it does not explain drafts nothing.
+    weights = [0.15, 0.91, 1.83, 1.84, 1.88, 1.9, 3.22, 3.73, 4.24, 4.4, 4.6]
+    made = [Case(i, "rotate", {"weight": w}, w <= 2.5) for i, w in enumerate(weights)]
+    cluster = [c for c in made if c.state["weight"] == 1.9]
+    drafts = InductionDrafter().draft(brief(made, cluster=cluster))
+    assert [d for d in drafts if d.expect == "failure"] == []
+    # With a failure in the cluster the law is drafted, its edge in the gap.
+    cluster = [c for c in made if c.state["weight"] in (1.9, 3.22)]
+    (avoid,) = [
+        d for d in InductionDrafter().draft(brief(made, cluster=cluster)) if d.expect == "failure"
+    ]
+    assert 1.9 < avoid.when["value"] <= 3.22
+
+
+def _wedges(n: int, seed: int = 3) -> list[Case]:
+    """Opening fails when the part is a wedge and the door is shut; a wedge with the door
+    open works. Half the wedges meet a shut door."""
+    rng = random.Random(seed)
+    made = []
+    for i in range(n):
+        state = {
+            "shape": rng.choice(["wedge", "cube", "ring"]),
+            "door_open": rng.random() < 0.5,
+            "width": rng.choice([5, 10, 15]),
+        }
+        fails = state["shape"] == "wedge" and not state["door_open"]
+        made.append(Case(i, "open", state, not fails))
+    return made
+
+
+def test_a_hypothesis_on_trial_does_not_hide_a_purer_condition_within_it() -> None:
+    from service.reflection.base import Known
+
+    population = _wedges(60)
+    wedge = {"key": "shape", "op": "eq", "value": "wedge"}
+    exact = {"all": [wedge, {"key": "door_open", "op": "eq", "value": False}]}
+
+    def failing(known: Known) -> list[Any]:
+        drafts = InductionDrafter().draft(brief(population, known=[known]))
+        return [canonical(d.when) for d in drafts if d.expect == "failure"]
+
+    # "Wedges fail", still a hypothesis: the exact law within it is drafted beside it.
+    assert failing(Known(("open",), wedge, "failure", on_trial=True)) == [canonical(exact)]
+    # The exact law on trial: nothing within it says more.
+    assert failing(Known(("open",), exact, "failure", on_trial=True)) == []
