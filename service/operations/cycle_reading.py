@@ -126,9 +126,7 @@ def read(session: Session, space: Space) -> Snapshot:
         fingerprints=frozenset(rules.fingerprints(space.id)),
         refuted=frozenset(refuted_prints),
         statements=list(rules.statements(space.id)),
-        known=[
-            Known(tuple(r.actions), r.when, r.expect, r.tier == "hypothesis") for r in held_rules
-        ],
+        known=[Known(tuple(r.actions), r.when, r.expect) for r in held_rules],
         rejudged=[r.id for r in rows if r.rejudge],
         read_ms=(time.perf_counter() - started) * 1000,
         aside=aside,

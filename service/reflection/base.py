@@ -43,8 +43,6 @@ class Known:
     actions: tuple[str, ...]
     when: Mapping[str, Any]
     expect: str | None
-    # Still a hypothesis on trial, not a principle.
-    on_trial: bool = False
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,12 +14,8 @@ the rules the space serves), or widens one to cases where it holds less often, i
 so one law seen in several clusters becomes one rule. A condition verification has refuted is
 not drafted again; the search goes on among the conditions within it, judged on the attempts
 folded into principles as well, where the refutation's counter-examples may lie. Verification
-then decides whether a draft holds. A candidate must explain part of the cluster it was
-drafted from (match a member whose outcome it predicts), and a narrower condition more likely
-pure than a served hypothesis it lies within is drafted beside it: the hypothesis is still on
-trial, and the narrower one is what verification should weigh against it. (The conjunctions
-tried: `conjunctions.py`; what a condition must show to be drafted, and how candidates rank:
-`separation.py`.)
+then decides whether a draft holds. (The conjunctions tried: `conjunctions.py`; what a
+condition must show to be drafted, and how candidates rank: `separation.py`.)
 """
 
 from __future__ import annotations
@@ -186,7 +182,7 @@ class InductionDrafter:
                 if plausibly_pure(agreed, mine.n, brief.min_purity):
                     ranked.append((worth(mine, brief.min_purity), candidate))
             for _, candidate in sorted(ranked, key=lambda pair: pair[0]):
-                if self._new(candidate, taken, population, brief.min_purity):
+                if self._new(candidate, taken, population):
                     yield candidate
 
         for round_ in range(1 + COVERING_ROUNDS):
@@ -234,11 +230,7 @@ class InductionDrafter:
                     continue
                 if not plausibly_pure(right(candidate), candidate.n, brief.min_purity):
                     continue
-                # It must explain some of the cluster: match a member whose outcome is the
-                # one it predicts. Matching a member it is wrong about does not count (a
-                # threshold stretched to take in a success beside the failures it names).
-                agreeing = failures if failing else ~failures
-                if not candidate.matched & member_ids & rest & agreeing:
+                if not candidate.matched & member_ids & rest:
                     continue
                 inside = candidate.matched & rest
                 narrowed = Candidate(candidate.conditions, inside, (inside & failures).bit_count())
@@ -272,9 +264,7 @@ class InductionDrafter:
         ordered = sorted(found, key=lambda c: worth(c, brief.min_purity))
         for failing in (True, False):
             side = [c for c in ordered if c.failing == failing]
-            best = next(
-                (c for c in side if self._new(c, taken, population, brief.min_purity)), None
-            )
+            best = next((c for c in side if self._new(c, taken, population)), None)
             while best is not None:
                 general = best
                 spent = refuted(general)
@@ -282,8 +272,7 @@ class InductionDrafter:
                     best = next(narrowings(general, side, taken), None)
                 else:
                     best = next(
-                        (c for c in side if self._refines(c, general, taken, population, brief)),
-                        None,
+                        (c for c in side if self._refines(c, general, taken, population)), None
                     )
                 if best is None and not spent:
                     chosen.append(general)
@@ -295,7 +284,6 @@ class InductionDrafter:
         general: Candidate,
         taken: Sequence[Known],
         population: Sequence[Case],
-        brief: Brief,
     ) -> bool:
         """Whether ``candidate`` is new, matches a proper subset of ``general``'s cases with
         the same prediction, and says something ``general`` does not."""
@@ -303,22 +291,16 @@ class InductionDrafter:
             candidate is not general
             and within(candidate, general)
             and candidate.matched != general.matched
-            and self._new(candidate, taken, population, brief.min_purity)
-            and not restates(
-                candidate, as_known(general), self._scorer.failures(population), brief.min_purity
-            )
+            and self._new(candidate, taken, population)
+            and not restates(candidate, as_known(general), self._scorer.failures(population))
         )
 
     def _new(
-        self,
-        candidate: Candidate,
-        taken: Sequence[Known],
-        population: Sequence[Case],
-        purity: float,
+        self, candidate: Candidate, taken: Sequence[Known], population: Sequence[Case]
     ) -> bool:
         failures = self._scorer.failures(population)
         return not any(
-            restates(candidate, other, failures, purity) or overreaches(candidate, other, failures)
+            restates(candidate, other, failures) or overreaches(candidate, other, failures)
             for other in taken
         )
 
@@ -348,8 +330,7 @@ class InductionDrafter:
                     continue
                 failed = (matched & failures).bit_count()
                 failing = rule.expect == "failure"
-                wrong = n - failed if failing else failed
-                taken.append(Known(matched, failing, n, wrong, rule.on_trial))
+                taken.append(Known(matched, failing, n, n - failed if failing else failed))
             self._taken[key] = taken
         return taken
 

@@ -9,8 +9,6 @@ the action's population; ``failures`` is the mask of the failed ones.
 
 from __future__ import annotations
 
-from scipy.special import betaincc
-
 from service.reflection.candidates import Candidate, tail
 
 # A rule widened beyond one already chosen must be right in this many of the cases it adds.
@@ -24,13 +22,10 @@ class Known:
     failure, and how often it is wrong there (``slip``, smoothed by half a case each way, so
     a rule right 3 times in 3 is not taken to be never wrong)."""
 
-    __slots__ = ("failing", "matched", "n", "on_trial", "slip", "wrong")
+    __slots__ = ("failing", "matched", "slip")
 
-    def __init__(
-        self, matched: int, failing: bool, n: int, wrong: int, on_trial: bool = False
-    ) -> None:
+    def __init__(self, matched: int, failing: bool, n: int, wrong: int) -> None:
         self.matched, self.failing = matched, failing
-        self.n, self.wrong, self.on_trial = n, wrong, on_trial
         self.slip = (wrong + 0.5) / (n + 1)
 
 
@@ -38,16 +33,6 @@ def as_known(candidate: Candidate) -> Known:
     n = candidate.n
     right = candidate.failed if candidate.failing else n - candidate.failed
     return Known(candidate.matched, candidate.failing, n, n - right)
-
-
-def right(candidate: Candidate) -> int:
-    return candidate.failed if candidate.failing else candidate.n - candidate.failed
-
-
-def _likely_pure(hits: int, n: int, purity: float) -> float:
-    """The chance that a condition right ``hits`` times in ``n`` is right at least
-    ``purity`` of the time (Jeffreys prior)."""
-    return float(betaincc(hits + 0.5, n - hits + 0.5, purity)) if n else 0.0
 
 
 def within(narrow: Candidate, wide: Candidate) -> bool:
@@ -62,18 +47,11 @@ def _against(candidate: Candidate, cases: int, failures: int) -> tuple[int, int]
     return n, n - failed if candidate.failing else failed
 
 
-def restates(candidate: Candidate, other: Known, failures: int, purity: float) -> bool:
-    """Whether ``candidate`` says nothing ``other`` does not. A hypothesis still on trial is
-    not restated by a narrower condition more likely pure than it is: that condition is
-    what verification should try beside it (a failing "wedge" right 8 times in 10, and
-    "wedge with the door shut" right 6 times in 6)."""
+def restates(candidate: Candidate, other: Known, failures: int) -> bool:
+    """Whether ``candidate`` says nothing ``other`` does not."""
     if candidate.failing != other.failing:
         return False
     if candidate.matched & other.matched != candidate.matched:
-        return False
-    if other.on_trial and _likely_pure(right(candidate), candidate.n, purity) > _likely_pure(
-        other.n - other.wrong, other.n, purity
-    ):
         return False
     n, against = _against(candidate, other.matched & ~candidate.matched, failures)
     if n == 0:
