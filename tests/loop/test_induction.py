@@ -341,4 +341,3 @@ def test_a_threshold_sits_in_the_middle_of_the_gap_not_at_its_round_edge() -> No
     middle, quarter = (low + high) / 2, (high - low) / 4
     assert abs(avoid.when["value"] - middle) <= quarter
     assert avoid.when["value"] == 2.6
-
