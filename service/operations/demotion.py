@@ -99,15 +99,7 @@ def demote(
     rows = repository.locked(tipping)
     for rule_id in sorted(tipping):
         stored = rows.get(rule_id)
-        if (
-            stored is None
-            or stored.pinned
-            or (stored.tier, stored.status)
-            != (
-                "principle",
-                "active",
-            )
-        ):
+        if stored is None or stored.pinned or not _served_principle(stored):
             continue  # an import that does not take the space's lock changed it meanwhile
         tipped = tipping[rule_id]
         before = snapshot_of(stored)
@@ -124,6 +116,10 @@ def demote(
         # Only these rows changed: this process patches its snapshot instead of building it.
         note_patch(session, space.id, revision, changed)
     return done
+
+
+def _served_principle(rule: Rule) -> bool:
+    return rule.tier == "principle" and rule.status == "active"
 
 
 def _pending(

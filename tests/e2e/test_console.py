@@ -475,7 +475,11 @@ def test_principles_are_filtered_and_paged_by_the_service(page: Any, seeded: See
     page.get_by_role("button", name="Next page").click()
     sync_api.expect(page.locator("#status")).to_contain_text("on page 2")
     shown += [float(t.rstrip("%")) for t in bars.all_inner_texts()]
-    assert len(shown) == 7
+    # Every principle the space holds now (the other tests of the module may have deleted
+    # some, in whatever order the workers ran them), across the two pages.
+    with seeded.http() as http:
+        listed = http.get(f"/v1/spaces/{SPACE}/principles", params={"limit": 500}).json()
+    assert len(shown) == len(listed["items"]) > 5
     assert shown == sorted(shown, reverse=True)
     # Importance sorts the page on screen (it decays with the clock, the service cannot).
     page.get_by_label("Sort by").select_option("importance")

@@ -278,7 +278,9 @@ async function change(id, patch) {
   if (!current.ok) return;
   const result = await api("PATCH", spacePath(`/principles/${encodeURIComponent(id)}`),
     { body: patch, ifMatch: current.etag });
-  await reloadPage(result.ok ? `Saved ${id}: ${JSON.stringify(patch)}` : `Not saved: ${errorText(result)}`);
+  await reloadPage(result.ok
+    ? `Saved ${id}: ${JSON.stringify(patch)}`
+    : `Not saved: ${errorText(result)}`);
 }
 
 async function remove(id, button) {
